@@ -1,0 +1,248 @@
+"""Closed-form kinematics of the RV-M1: every IK branch, in microseconds.
+
+The arm is a waist rotation followed by a planar three-link chain (shoulder,
+elbow, wrist pitch) and a wrist roll, so the inverse problem splits cleanly:
+the waist faces the target (or turns its back to it, reaching over), the
+wrist-pitch point is the tool point minus the hand length along the approach
+direction, and shoulder/elbow follow from the planar two-link triangle
+(elbow up / elbow down). Joint angles follow the VRS convention of points.pts
+(see ``urdf/rvm1.urdf`` and ``docs/RVM1.md``).
+
+The link lengths are not written here: ``vrs_nb.RVM1`` reads them off the
+URDF and builds an ``ArmGeometry``. The scalar solver uses ``math`` on floats
+(about 10 us a call from Python); ``ik_batch`` solves N targets at once in numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import Unreachable
+from .pose import Pose
+
+JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
+_LIMIT_SLACK = 1e-9  # [rad] a value this close to a limit counts as inside
+_HALF_PI = math.pi / 2
+_CHECK_ORDER = (2, 1, 0, 3, 4)  # elbow first: the elbow-down branch fails there at once
+_TAU = math.tau
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """RV-M1 link lengths [mm] and joint ranges [rad] (waist .. roll)."""
+
+    base_height: float  # floor to shoulder axis (H)
+    upper_arm: float  # shoulder axis to elbow axis (L2)
+    forearm: float  # elbow axis to wrist-pitch axis (L3)
+    hand: float  # wrist-pitch axis to tool point (L4)
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+
+
+class ClosedFormIK:
+    """Forward and inverse kinematics of the RV-M1 from its ``ArmGeometry``."""
+
+    def __init__(self, geometry: ArmGeometry):
+        self.geometry = geometry
+        g = geometry
+        self._h, self._l2, self._l3, self._l4 = g.base_height, g.upper_arm, g.forearm, g.hand
+        self._lo, self._hi = g.lower, g.upper
+        self._wide_range = min(g.lower) < -math.pi or max(g.upper) > math.pi
+
+    # ------------------------------------------------------------------ FK
+    def fk(self, q) -> Pose:
+        """Tool pose of the arm joints ``q`` [rad] by the planar formula."""
+        w, s, e, p, r = (float(v) for v in q[:5])
+        a1, a2 = s, s + e
+        a3 = a2 + p - _HALF_PI
+        radial = self._l2 * math.cos(a1) + self._l3 * math.cos(a2) + self._l4 * math.cos(a3)
+        z = self._h + self._l2 * math.sin(a1) + self._l3 * math.sin(a2) + self._l4 * math.sin(a3)
+        heading = w + _HALF_PI
+        x, y = radial * math.cos(heading), radial * math.sin(heading)
+        if radial < 0.0:  # tool point behind the waist axis: seen from the point, pitch mirrors
+            a3, r = math.pi - a3, r + math.pi
+        return Pose(x, y, z, math.degrees(_wrap(a3)), math.degrees(_wrap(r)))
+
+    def fk_batch(self, q: np.ndarray) -> np.ndarray:
+        """Tool poses (N, 5) [mm, deg] of configurations ``q`` (N, >=5) [rad]."""
+        q = np.asarray(q, dtype=float)
+        w, s, e, p, r = (q[:, i] for i in range(5))
+        a2 = s + e
+        a3 = a2 + p - _HALF_PI
+        radial = self._l2 * np.cos(s) + self._l3 * np.cos(a2) + self._l4 * np.cos(a3)
+        z = self._h + self._l2 * np.sin(s) + self._l3 * np.sin(a2) + self._l4 * np.sin(a3)
+        heading = w + _HALF_PI
+        back = radial < 0.0
+        a3 = np.where(back, math.pi - a3, a3)
+        r = np.where(back, r + math.pi, r)
+        out = np.empty((len(q), 5))
+        out[:, 0] = radial * np.cos(heading)
+        out[:, 1] = radial * np.sin(heading)
+        out[:, 2] = z
+        out[:, 3] = np.degrees(_wrap_array(a3))
+        out[:, 4] = np.degrees(_wrap_array(r))
+        return out
+
+    # ------------------------------------------------------------------ IK
+    def ik(self, pose: Pose, near=None) -> list[np.ndarray]:
+        """Every configuration inside the limits that puts the tool at ``pose``.
+
+        Args:
+            pose: target tool pose [mm, deg].
+            near: optional configuration [rad]; solutions are sorted by their
+                distance to it. Without it: elbow up facing the target first,
+                then elbow down, then the reach-over-the-back branches.
+
+        Returns:
+            Length-5 arrays [rad] (waist, shoulder, elbow, pitch, roll), best first.
+
+        Raises:
+            Unreachable: the target is beyond reach (by how many mm) or every
+                branch needs a joint beyond a limit (which, by how many degrees).
+        """
+        x, y, z = float(pose.x), float(pose.y), float(pose.z)
+        pitch, roll = math.radians(pose.pitch), math.radians(pose.roll)
+        l2, l3, l4 = self._l2, self._l3, self._l4
+        lo, hi = self._lo, self._hi
+        rho = math.hypot(x, y)
+        if rho > 1e-9:
+            heading = math.atan2(y, x)
+        else:  # on the waist axis the waist is free: keep the one asked for
+            heading = (float(near[0]) if near is not None else 0.0) + _HALF_PI
+        solutions: list[list[float]] = []
+        best_reach = math.inf  # smallest shortfall of a branch that cannot close its triangle
+        worst: tuple[float, int, float] | None = None  # (excess, joint, value) of the nearest miss
+        for facing in (True, False):
+            if facing:
+                radial, a3, r, h = rho, pitch, roll, heading
+            else:
+                radial, a3, r, h = -rho, math.pi - pitch, roll - math.pi, heading + math.pi
+            rw = radial - l4 * math.cos(a3)
+            zw = z - self._h - l4 * math.sin(a3)
+            d2 = rw * rw + zw * zw
+            c = (d2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+            if c > 1.0 or c < -1.0:
+                d = math.sqrt(d2)
+                best_reach = min(best_reach, d - (l2 + l3) if c > 1.0 else abs(l2 - l3) - d)
+                continue
+            e_up = -math.acos(c)
+            base_angle = math.atan2(zw, rw)
+            k_sin, k_cos = l3 * math.sin(e_up), l2 + l3 * math.cos(e_up)
+            for e, k in ((e_up, k_sin), (-e_up, -k_sin)) if e_up < 0.0 else ((e_up, k_sin),):
+                s = base_angle - math.atan2(k, k_cos)
+                raw = (h - _HALF_PI, s, e, a3 - s - e + _HALF_PI, r)
+                q = [0.0] * 5
+                for j in _CHECK_ORDER:
+                    v = _into_range(raw[j], lo[j], hi[j])
+                    if v is None:
+                        excess, value = _excess(raw[j], lo[j], hi[j])
+                        if worst is None or excess < worst[0]:
+                            worst = (excess, j, value)
+                        break
+                    q[j] = v
+                else:
+                    solutions.append(q)
+        if not solutions:
+            raise self._unreachable(pose, best_reach, worst)
+        arrays = [np.array(q) for q in solutions]
+        if near is not None:
+            n = np.asarray(near, dtype=float)[:5]
+            arrays.sort(key=lambda q: float(np.sum((q - n) ** 2)))
+        return arrays
+
+    def _unreachable(self, pose: Pose, reach: float, worst) -> Unreachable:
+        if worst is None:
+            return Unreachable(
+                f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}) mm with pitch {pose.pitch:.1f} deg "
+                f"is beyond reach by {reach:.1f} mm",
+                pose=pose, reason="reach", distance_mm=reach)
+        excess, j, value = worst
+        g = self.geometry
+        below = value < g.lower[j]
+        limit = g.lower[j] if below else g.upper[j]
+        return Unreachable(
+            f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}, {pose.pitch:.1f}, {pose.roll:.1f}) needs "
+            f"{JOINTS[j]} = {math.degrees(value):.1f} deg, {math.degrees(excess):.1f} deg beyond its "
+            f"{'lower' if below else 'upper'} limit {math.degrees(limit):.1f} deg",
+            pose=pose, reason="limit", joint=JOINTS[j], limit_deg=math.degrees(limit),
+            excess_deg=math.degrees(excess))
+
+    def ik_batch(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Solve N targets at once.
+
+        Args:
+            poses: (N, 5) array of x, y, z [mm], pitch, roll [deg].
+
+        Returns:
+            ``(q, valid)``: q (N, 4, 5) [rad] for the branches facing/elbow-up,
+            facing/elbow-down, back/elbow-up, back/elbow-down; valid (N, 4) says
+            which branch exists inside the limits.
+        """
+        poses = np.asarray(poses, dtype=float)
+        n = len(poses)
+        x, y, z = poses[:, 0], poses[:, 1], poses[:, 2]
+        pitch, roll = np.radians(poses[:, 3]), np.radians(poses[:, 4])
+        rho = np.hypot(x, y)
+        heading = np.where(rho > 1e-9, np.arctan2(y, x), _HALF_PI)
+        l2, l3, l4 = self._l2, self._l3, self._l4
+        q = np.empty((n, 4, 5))
+        valid = np.empty((n, 4), dtype=bool)
+        lo = np.array(self._lo) - _LIMIT_SLACK
+        hi = np.array(self._hi) + _LIMIT_SLACK
+        for side, facing in enumerate((True, False)):
+            radial = rho if facing else -rho
+            a3 = pitch if facing else math.pi - pitch
+            r = roll if facing else roll - math.pi
+            h = heading if facing else heading + math.pi
+            rw = radial - l4 * np.cos(a3)
+            zw = z - self._h - l4 * np.sin(a3)
+            c = (rw * rw + zw * zw - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+            closes = np.abs(c) <= 1.0
+            e_up = -np.arccos(np.clip(c, -1.0, 1.0))
+            base_angle = np.arctan2(zw, rw)
+            for k, e in enumerate((e_up, -e_up)):
+                s = base_angle - np.arctan2(l3 * np.sin(e), l2 + l3 * np.cos(e))
+                raw = np.stack((h - _HALF_PI, s, e, a3 - s - e + _HALF_PI, r), axis=1)
+                qq = raw - _TAU * np.round(raw / _TAU)
+                if self._wide_range:  # a wrapped value may fit one turn up or down
+                    for shift in (_TAU, -_TAU):
+                        qq = np.where((qq < lo) | (qq > hi), qq + shift, qq)
+                ok = closes & np.all((qq >= lo) & (qq <= hi), axis=1)
+                q[:, 2 * side + k] = qq
+                valid[:, 2 * side + k] = ok
+        return q, valid
+
+
+def _wrap(a: float) -> float:
+    w = math.remainder(a, _TAU)
+    return math.pi if w == -math.pi else w
+
+
+def _wrap_array(a: np.ndarray) -> np.ndarray:
+    w = np.remainder(a + math.pi, _TAU) - math.pi
+    return np.where(w == -math.pi, math.pi, w)
+
+
+def _into_range(value: float, lo: float, hi: float) -> float | None:
+    """``value`` or a full turn of it inside [lo, hi] (within the slack, then clamped), else None."""
+    v = math.remainder(value, _TAU)
+    if lo <= v <= hi:
+        return v
+    for alt in (v, v + _TAU, v - _TAU):
+        if lo - _LIMIT_SLACK <= alt <= hi + _LIMIT_SLACK:
+            return min(max(alt, lo), hi)
+    return None
+
+
+def _excess(value: float, lo: float, hi: float) -> tuple[float, float]:
+    """Smallest distance [rad] of ``value`` (any turn) outside [lo, hi], and that turn."""
+    best = (math.inf, value)
+    v = math.remainder(value, _TAU)
+    for alt in (v, v + _TAU, v - _TAU):
+        d = lo - alt if alt < lo else alt - hi
+        if d < best[0]:
+            best = (d, alt)
+    return best

@@ -1,0 +1,138 @@
+"""The Mitsubishi RV-M1 on Pinocchio: model, limits, named poses, FK, gripper.
+
+``RVM1()`` loads ``urdf/rvm1.urdf`` with its mimic finger joint and reads the
+link lengths the closed-form IK needs straight off the model, so the URDF is
+the one description of the arm. Arm configurations are length-5 arrays in the
+VRS joint order (waist, shoulder, elbow, pitch, roll) [rad]; the gripper is
+its finger opening [mm], 0 closed .. 30 fully open.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import JointLimitError
+from .kinematics import JOINTS, ArmGeometry, ClosedFormIK
+from .pose import Pose, pose_from_transform
+from .resources import urdf_path
+from .units import m_to_mm, mm_to_m, rad_to_deg
+
+TOOL_FRAME = "tool_point"
+FINGER_JOINT = "finger_left"  # finger_right mimics it
+
+
+class RVM1:
+    """The RV-M1 arm and its motor gripper.
+
+    Attributes:
+        model, collision_model, visual_model: Pinocchio models (SI units).
+        joint_names: the five arm joints, in VRS order.
+        origin: all joints zero (arm horizontal along +Y, hand down) [rad].
+        home: (0, 0, 0, 90 deg, 0): tool at (0, 589, 300) mm, pitch 0 [rad].
+        gripper_range: finger opening (closed, fully open) [mm].
+        kinematics: the closed-form solver built from the model's link lengths.
+    """
+
+    joint_names = JOINTS
+
+    def __init__(self, urdf: str | Path | None = None):
+        path = Path(urdf) if urdf is not None else urdf_path()
+        self.urdf_path = path
+        self.model, self.collision_model, self.visual_model = pin.buildModelsFromUrdf(
+            str(path), package_dirs=[str(path.parent)], mimic=True)
+        self.data = self.model.createData()
+        self.tool_frame_id = self.model.getFrameId(TOOL_FRAME)
+        self._arm_idx = [self.model.idx_qs[self.model.getJointId(n)] for n in JOINTS]
+        self._finger_idx = self.model.idx_qs[self.model.getJointId(FINGER_JOINT)]
+        lower = self.model.lowerPositionLimit
+        upper = self.model.upperPositionLimit
+        self._lower = lower[self._arm_idx].copy()
+        self._upper = upper[self._arm_idx].copy()
+        self.velocity_limits = self.model.velocityLimit[self._arm_idx].copy()
+        self.gripper_range = (2 * m_to_mm(lower[self._finger_idx]), 2 * m_to_mm(upper[self._finger_idx]))
+        self.origin = np.zeros(5)
+        self.home = np.array([0.0, 0.0, 0.0, math.pi / 2, 0.0])
+        self.kinematics = ClosedFormIK(self._arm_geometry())
+
+    # ---------------------------------------------------------------- model
+    def _arm_geometry(self) -> ArmGeometry:
+        placement = self.model.jointPlacements
+
+        def offset_mm(joint: str) -> float:
+            return float(m_to_mm(np.linalg.norm(placement[self.model.getJointId(joint)].translation)))
+
+        waist = placement[self.model.getJointId("waist")].translation
+        shoulder = placement[self.model.getJointId("shoulder")].translation
+        tool = self.model.frames[self.tool_frame_id].placement.translation
+        return ArmGeometry(
+            base_height=float(m_to_mm(waist[2] + shoulder[2])),
+            upper_arm=offset_mm("elbow"),
+            forearm=offset_mm("pitch"),
+            hand=offset_mm("roll") + float(m_to_mm(np.linalg.norm(tool))),
+            lower=tuple(map(float, self._lower)), upper=tuple(map(float, self._upper)))
+
+    @property
+    def limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` arm joint limits [rad], waist .. roll."""
+        return self._lower.copy(), self._upper.copy()
+
+    def check_limits(self, q) -> None:
+        """Raise ``JointLimitError`` naming the first arm joint of ``q`` out of range."""
+        q = np.asarray(q, dtype=float)
+        for j, name in enumerate(JOINTS):
+            if not self._lower[j] - 1e-9 <= q[j] <= self._upper[j] + 1e-9:
+                raise JointLimitError(name, rad_to_deg(float(q[j])), rad_to_deg(float(self._lower[j])),
+                                      rad_to_deg(float(self._upper[j])))
+
+    def check_gripper(self, opening_mm: float) -> None:
+        """Raise ``JointLimitError`` if the finger opening [mm] is out of range."""
+        lo, hi = self.gripper_range
+        if not lo - 1e-9 <= opening_mm <= hi + 1e-9:
+            raise JointLimitError("gripper", float(opening_mm), lo, hi, unit="mm")
+
+    def configuration(self, q, gripper_mm: float = 0.0) -> np.ndarray:
+        """Pinocchio configuration vector for arm joints ``q`` [rad] and finger opening [mm]."""
+        full = pin.neutral(self.model)
+        full[self._arm_idx] = np.asarray(q, dtype=float)[:5]
+        full[self._finger_idx] = mm_to_m(gripper_mm / 2.0)
+        return full
+
+    # ---------------------------------------------------------- kinematics
+    def _placements(self, q, gripper_mm: float = 0.0):
+        pin.framesForwardKinematics(self.model, self.data, self.configuration(q, gripper_mm))
+        return self.data
+
+    def tool_transform(self, q) -> np.ndarray:
+        """4x4 homogeneous transform of the tool point frame, translation in [mm].
+
+        Its z axis is the approach direction, its x axis the fingers' closing direction.
+        """
+        placement = self._placements(q).oMf[self.tool_frame_id]
+        transform = placement.homogeneous.copy()
+        transform[:3, 3] = m_to_mm(transform[:3, 3])
+        return transform
+
+    def fk(self, q) -> Pose:
+        """Tool pose [mm, deg] of arm joints ``q`` [rad], through Pinocchio."""
+        t = self.tool_transform(q)
+        return pose_from_transform(t[:3, :3], t[:3, 3], float(q[0]) + math.pi / 2)
+
+    def joint_positions(self, q, gripper_mm: float = 0.0) -> dict[str, np.ndarray]:
+        """Position [mm] of every joint origin and of the tool point, base first."""
+        data = self._placements(q, gripper_mm)
+        out = {"base": np.zeros(3)}
+        for name in JOINTS:
+            out[name] = m_to_mm(data.oMi[self.model.getJointId(name)].translation.copy())
+        out[TOOL_FRAME] = m_to_mm(data.oMf[self.tool_frame_id].translation.copy())
+        return out
+
+    def ik(self, pose: Pose, near=None) -> list[np.ndarray]:
+        """Every closed-form configuration inside the limits reaching ``pose``, best first.
+
+        See ``ClosedFormIK.ik``; raises ``vrs_nb.Unreachable`` with the reason.
+        """
+        return self.kinematics.ik(pose, near)
