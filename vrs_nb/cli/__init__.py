@@ -1,0 +1,66 @@
+"""The ``vrs`` console command.
+
+Each sub-command lives in its own module of this package and exposes
+``register(subparsers)``, which adds its parser and sets ``func`` to a
+function ``(args) -> int`` (the exit code). Modules are found by name, so a
+new sub-command is a new file here and nothing else.
+
+Exit codes: 0 success, 1 the request cannot be met (unreachable target,
+collision, failed task), 2 bad usage or bad input files. No traceback ever
+reaches the user: ``VRSError`` and ``OSError`` become one-line messages.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from ..exceptions import FileFormatError, VRSError
+
+
+class UsageError(Exception):
+    """Bad command-line usage (exit code 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit code 2 (argparse's default prints usage too)
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="vrs", description="Virtual Robot Simulator for the Mitsubishi RV-M1")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        module = importlib.import_module(f"{__name__}.{info.name}")
+        module.register(sub)
+    return parser
+
+
+def number(text: str) -> float:
+    """argparse type for a float with a one-line error."""
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except UsageError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    except FileFormatError as exc:
+        print(f"vrs: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"vrs: {exc}", file=sys.stderr)
+        return 2
+    except VRSError as exc:
+        print(f"vrs: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
