@@ -1,0 +1,50 @@
+"""``vrs fk`` / ``vrs ik`` as a user runs them: output, exit codes, no tracebacks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+
+def vrs(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", "from vrs_nb.cli import main; raise SystemExit(main())", *args],
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_fk_of_home_prints_the_home_pose():
+    out = vrs("fk", "0", "0", "0", "1.5707963", "0")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["0", "589", "300", "0", "0"]
+
+
+def test_ik_prints_every_solution_in_radians():
+    out = vrs("ik", "350", "100", "121", "-90", "74.1")
+    assert out.returncode == 0, out.stderr
+    rows = [[float(v) for v in line.split()] for line in out.stdout.splitlines()]
+    assert all(len(r) == 5 for r in rows)
+    # the Appendix's point 4 (joints -1.292 0.374 -0.982 0.608 1.292)
+    assert np.allclose(rows[0], [-1.292, 0.374, -0.982, 0.608, 1.292], atol=2e-3)
+
+
+@pytest.mark.parametrize("args", [("fk", "0", "0", "0"), ("fk", "0", "0", "0", "x", "0"), ("ik", "1", "2"), ()])
+def test_bad_usage_is_one_line_and_exit_2(args):
+    out = vrs(*args)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_unreachable_is_exit_1_with_the_reason():
+    out = vrs("ik", "0", "800", "300", "0", "0")
+    assert out.returncode == 1
+    assert "beyond reach by 211.0 mm" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_console_script_is_installed():
+    out = subprocess.run(["vrs", "fk", "0", "0", "0", "0", "0"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0
+    assert out.stdout.split() == ["0", "410", "121", "-90", "0"]
