@@ -73,3 +73,36 @@ class FileFormatError(VRSError, ValueError):
         self.line = line
         self.field = field
         self.detail = detail
+
+
+class ControlPointError(VRSError, ValueError):
+    """A control point setting (speed level VEL, ACC, shape of the joints) is invalid.
+
+    Attributes:
+        field: ``"VEL"``, ``"ACC"``, ``"q"`` or ``"gripper"``; value: what was given;
+        lower, upper: the allowed range (None where it does not apply).
+    """
+
+    def __init__(self, field: str, value, detail: str, lower: float | None = None,
+                 upper: float | None = None):
+        super().__init__(f"{field} = {value!r}: {detail}")
+        self.field = field
+        self.value = value
+        self.lower = lower
+        self.upper = upper
+        self.detail = detail
+
+
+class PathError(VRSError, ValueError):
+    """A path cannot be planned as asked (e.g. a straight line leaves the reach).
+
+    Attributes:
+        point: 0-based index of the control point the failing motion heads to
+            (None: the whole path); reason: what is wrong.
+    """
+
+    def __init__(self, reason: str, point: int | None = None):
+        where = f"control point {point + 1}: " if point is not None else ""
+        super().__init__(where + reason)
+        self.point = point
+        self.reason = reason
