@@ -106,3 +106,72 @@ class PathError(VRSError, ValueError):
         super().__init__(where + reason)
         self.point = point
         self.reason = reason
+
+
+class CommandError(VRSError, ValueError):
+    """A Movemaster command is malformed: unknown, wrong argument count, value out of range.
+
+    Attributes:
+        text: the command as given; command: its two-letter name (None if not even that);
+        field: the argument at fault (None: the command as a whole); detail: what is wrong.
+    """
+
+    def __init__(self, text: str, detail: str, command: str | None = None, field: str | None = None):
+        what = f" ({field})" if field else ""
+        super().__init__(f"{text!r}{what}: {detail}")
+        self.text = text
+        self.command = command
+        self.field = field
+        self.detail = detail
+
+
+class ControllerError(VRSError):
+    """The RV-M1 controller (real or virtual) is in error mode after a command.
+
+    Attributes:
+        code: the ``ER`` code (1 = error mode I, hardware; 2 = error mode II,
+        command or position); line: the program line that caused it (None if
+        unknown); command: its text; detail: the reason, when the controller
+        is the virtual one (None for a real robot, which only gives the code).
+    """
+
+    def __init__(self, code: int, line: int | None, command: str, detail: str | None = None):
+        where = f"line {line}: " if line is not None else ""
+        why = f": {detail}" if detail else ""
+        super().__init__(f"{where}{command}: controller error {code}{why}")
+        self.code = code
+        self.line = line
+        self.command = command
+        self.detail = detail
+
+
+class LinkError(VRSError):
+    """The serial link to the controller failed while a command was in flight.
+
+    Attributes:
+        kind: ``"timeout"`` (no reply), ``"closed"`` (device went away),
+        ``"garbled"`` (a reply that is not in the controller's format) or
+        ``"mismatch"`` (``WH`` differs from the simulated pose);
+        line, command: the program line and command at fault; detail: what happened.
+    """
+
+    def __init__(self, kind: str, line: int | None, command: str, detail: str):
+        where = f"line {line}: " if line is not None else ""
+        super().__init__(f"{where}{command}: {kind}: {detail}")
+        self.kind = kind
+        self.line = line
+        self.command = command
+        self.detail = detail
+
+
+class ProgramRejected(VRSError):
+    """A program failed its simulation or dry run, so it may not be sent unforced.
+
+    Attributes: line (None: the whole program), detail: the first failure.
+    """
+
+    def __init__(self, line: int | None, detail: str):
+        where = f"line {line}: " if line is not None else ""
+        super().__init__(f"{where}{detail} (program not sent; use force to send it anyway)")
+        self.line = line
+        self.detail = detail
