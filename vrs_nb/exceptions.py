@@ -175,3 +175,21 @@ class ProgramRejected(VRSError):
         super().__init__(f"{where}{detail} (program not sent; use force to send it anyway)")
         self.line = line
         self.detail = detail
+
+
+class WorkcellError(VRSError, ValueError):
+    """A workcell edit or layout is invalid (unknown or duplicate name, below the floor,
+    off the table, overlapping another object, a bad size or colour).
+
+    Attributes:
+        name: the workcell object at fault (None: the workcell as a whole);
+        field: what is wrong with it (``"name"``, ``"z"``, ``"position"``, ``"size"``,
+        ``"color"``, ``"quaternion"``, ``"overlap"`` ...); detail: why.
+    """
+
+    def __init__(self, name: str | None, field: str, detail: str):
+        who = f"{name}: " if name else ""
+        super().__init__(f"{who}{field}: {detail}")
+        self.name = name
+        self.field = field
+        self.detail = detail
