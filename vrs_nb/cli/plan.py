@@ -1,0 +1,39 @@
+"""``vrs plan``: compute the path of a points.pts file and report its timing."""
+
+from __future__ import annotations
+
+import argparse
+
+from . import number
+
+
+def register(sub) -> None:
+    p = sub.add_parser("plan", help="plan the path of a points.pts file: points, frames, cycle time [s]")
+    p.add_argument("points", metavar="POINTS.pts", help="path points file (thesis layout)")
+    p.add_argument("--csv", metavar="OUT.csv", help="write one row per frame: t, joints [rad], gripper [mm], ...")
+    p.add_argument("--fps", type=int, default=30, help="frames per second (default 30)")
+    p.add_argument("--gripper-time", type=number, default=0.5, metavar="S",
+                   help="seconds the arm waits while the gripper opens or closes (default 0.5)")
+    p.set_defaults(func=_plan)
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from ..formats.points import read_points
+    from ..formats.trajectory_csv import write_trajectory_csv
+    from ..planner import plan
+    from ..robot import RVM1
+    from . import UsageError
+
+    if args.fps <= 0:
+        raise UsageError(f"vrs plan: --fps must be positive, got {args.fps}")
+    if args.gripper_time < 0:
+        raise UsageError(f"vrs plan: --gripper-time must be >= 0, got {args.gripper_time:g}")
+    robot = RVM1()
+    points = read_points(args.points, robot)
+    trajectory = plan(points, robot, fps=args.fps, gripper_time=args.gripper_time)
+    if args.csv:
+        write_trajectory_csv(args.csv, trajectory)
+    print(f"points: {len(points)}")
+    print(f"frames: {len(trajectory)}")
+    print(f"cycle time: {trajectory.cycle_time:.3f} s")
+    return 0

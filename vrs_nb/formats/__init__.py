@@ -1,0 +1,1 @@
+"""File formats of the VRS: points.pts, trajectories, workcells, lights, device files, tasks."""

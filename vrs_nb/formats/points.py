@@ -1,0 +1,162 @@
+"""points.pts, the thesis's path points file, read and written in its exact layout.
+
+Layout (Appendix): a title line, a blank line, a tab-separated column header
+``POINT VEL ACC WAIST SHOULDER ELBOW PITCH ROLL GRIPPER``, then one row per
+control point: its number (1, 2, ...), the speed level and acceleration with
+two decimals, the five joints [rad] and the gripper opening [mm] with three.
+
+Extension for via points and straight lines: an optional tenth column
+``MOTION`` holding a two-letter code per point — first letter ``J`` (joint
+interpolated) or ``L`` (straight line into the point, the RV-M1's ``MS``),
+second letter ``S`` (stop) or ``V`` (via point). The column is written only
+when some point is not ``JS``, so a thesis path writes byte for byte as the
+thesis's file; a file without it reads every point as ``JS``.
+
+Reading is strict and all-or-nothing: a wrong column count, a non-number, a
+bad POINT number, a VEL outside 0..9, an ACC outside (0, 1], a joint or the
+gripper beyond its limit each raise ``FileFormatError`` naming the file, the
+line and the column, and no point is returned. The file's three decimals can
+put a value that sits on a limit up to half a digit (0.0005) past it; such a
+value is taken as the limit itself.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+
+from ..controlpoints import ACC_RANGE, VEL_RANGE, ControlPoint
+from ..exceptions import FileFormatError, JointLimitError
+from ..kinematics import JOINTS
+
+DEFAULT_TITLE = "PATH POINTS FILE points.pts"
+COLUMNS = ("POINT", "VEL", "ACC", "WAIST", "SHOULDER", "ELBOW", "PITCH", "ROLL", "GRIPPER")
+MOTION_COLUMN = "MOTION"
+_CODE = {(False, True): "JS", (False, False): "JV", (True, True): "LS", (True, False): "LV"}  # (straight, stop)
+_FLAGS = {code: flags for flags, code in _CODE.items()}
+_ROUNDING = 5e-4  # half the last printed digit [rad or mm]
+
+
+def read_points(path, robot=None) -> list[ControlPoint]:
+    """Control points of a points.pts file, checked against ``robot``'s limits (default RV-M1).
+
+    Raises:
+        FileFormatError: the first problem, with line number and column name.
+        OSError: the file cannot be read.
+    """
+    if robot is None:
+        from ..robot import RVM1
+
+        robot = RVM1()
+    path = Path(path)
+    lines = path.read_bytes().decode("latin-1").splitlines()
+    if not lines or not lines[0].strip():
+        raise FileFormatError(path, 1, "the first line must be the file's title (e.g. 'PATH POINTS FILE')")
+    number = 1
+    while number < len(lines) and not lines[number].strip():
+        number += 1
+    if number >= len(lines):
+        raise FileFormatError(path, number + 1, "missing the column header: " + "\t".join(COLUMNS))
+    header = [f.upper() for f in lines[number].split()]
+    if header not in (list(COLUMNS), list(COLUMNS) + [MOTION_COLUMN]):
+        raise FileFormatError(path, number + 1, "expected the column header " + " ".join(COLUMNS)
+                              + f" (optionally {MOTION_COLUMN}), got " + " ".join(lines[number].split()))
+    lower, upper = robot.limits
+    grip_lo, grip_hi = robot.gripper_range
+    points: list[ControlPoint] = []
+    for index, line in enumerate(lines[number + 1:], start=number + 2):
+        fields = line.split()
+        if not fields:
+            continue
+        if len(fields) != len(header):
+            raise FileFormatError(path, index, f"{len(fields)} fields, expected {len(header)} ("
+                                  + " ".join(header) + ")")
+        row = dict(zip(header, fields))
+
+        def value(column: str) -> float:
+            try:
+                v = float(row[column])
+            except ValueError:
+                v = math.nan
+            if not math.isfinite(v):
+                raise FileFormatError(path, index, f"not a number: {row[column]!r}", field=column)
+            return v
+
+        expected = len(points) + 1
+        if row["POINT"] != str(expected):
+            raise FileFormatError(path, index, f"point number {row['POINT']!r}, expected {expected}",
+                                  field="POINT")
+        vel, acc = value("VEL"), value("ACC")
+        if not VEL_RANGE[0] <= vel <= VEL_RANGE[1]:
+            raise FileFormatError(path, index, f"speed level {vel:g} outside {VEL_RANGE[0]:g}..{VEL_RANGE[1]:g}",
+                                  field="VEL")
+        if not ACC_RANGE[0] < acc <= ACC_RANGE[1]:
+            raise FileFormatError(path, index, f"acceleration {acc:g} outside ({ACC_RANGE[0]:g}, {ACC_RANGE[1]:g}]",
+                                  field="ACC")
+        q = np.empty(5)
+        for j, name in enumerate(JOINTS):
+            q[j] = _within(path, index, name.upper(), value(name.upper()), lower[j], upper[j],
+                           lambda v, j=j, name=name: JointLimitError(name, math.degrees(v), math.degrees(lower[j]),
+                                                                      math.degrees(upper[j])))
+        gripper = _within(path, index, "GRIPPER", value("GRIPPER"), grip_lo, grip_hi,
+                          lambda v: JointLimitError("gripper", v, grip_lo, grip_hi, unit="mm"))
+        straight, stop = False, True
+        if MOTION_COLUMN in row:
+            code = row[MOTION_COLUMN].upper()
+            if code not in _FLAGS:
+                raise FileFormatError(path, index, f"motion code {row[MOTION_COLUMN]!r}, expected one of "
+                                      + ", ".join(_FLAGS), field=MOTION_COLUMN)
+            straight, stop = _FLAGS[code]
+        points.append(ControlPoint(q=q, gripper=gripper, vel=vel, acc=acc, stop=stop, straight=straight))
+    return points
+
+
+def _within(path, line: int, column: str, v: float, lo: float, hi: float, error) -> float:
+    """``v`` clamped into [lo, hi] if it is within the file's rounding of it, else FileFormatError."""
+    if lo - _ROUNDING <= v <= hi + _ROUNDING:
+        return min(max(v, lo), hi)
+    raise FileFormatError(path, line, str(error(v)), field=column)
+
+
+def write_points(path, points: Iterable[ControlPoint], title: str = DEFAULT_TITLE) -> None:
+    """Write ``points`` as a points.pts file (atomically), in the thesis's layout."""
+    points = list(points)
+    if "\n" in title or "\r" in title or not title.strip():
+        raise ValueError("the title must be one non-empty line")
+    extended = any(_CODE[(p.straight, p.stop)] != "JS" for p in points)
+    header = COLUMNS + ((MOTION_COLUMN,) if extended else ())
+    out = [title, "", "\t".join(header)]
+    for n, p in enumerate(points, start=1):
+        fields = [str(n), _fixed(p.vel, 2), _fixed(p.acc, 2), *(_fixed(v, 3) for v in p.q), _fixed(p.gripper, 3)]
+        if extended:
+            fields.append(_CODE[(p.straight, p.stop)])
+        out.append("\t".join(fields))
+    write_text_atomic(path, "\n".join(out) + "\n")
+
+
+def _fixed(value: float, decimals: int) -> str:
+    text = f"{value:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.000"
+
+
+def write_text_atomic(path, text: str, encoding: str = "ascii") -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding=encoding, newline="\n") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
