@@ -1,0 +1,167 @@
+"""rvm1.bas, the thesis's device control file: a GW-BASIC program that prints
+Movemaster commands to the serial port (Appendix, "RV-M1 device control file").
+
+Layout, as in the Appendix:
+
+    OPEN "COM2:9600,E,7,2,CS5000,DS5000" FOR RANDOM AS #2
+    PRINT #2, "PD 1, 0.0, 589.0, 300.0, 0.0, 0.0"
+    ...
+    PRINT #2, "SP 9, H"
+    PRINT #2, "MO 1, C"
+
+The OPEN line carries the port and the serial frame (baud, parity, data
+bits, stop bits) and GW-BASIC's CTS/DSR time-outs [ms]; ``BasPort`` holds
+them, with the thesis's values as defaults. The commands come from
+``vrs_nb.rvm1.program.program_from_points``. Lines end in CR LF (a DOS
+file); ``numbered=True`` prefixes GW-BASIC line numbers 10, 20, ..., which
+GW-BASIC needs to LOAD the file as a program (the thesis printed none).
+
+Reading extracts the command stream, each command keeping its line number;
+the reader accepts what GW-BASIC accepts of such a file: optional line
+numbers, ``REM``/``'`` comments, ``CLOSE`` and ``END``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from ..exceptions import CommandError, FileFormatError
+from ..rvm1.commands import Command, parse_command
+from ..rvm1.frames import ControllerFrame
+from ..rvm1.program import program_from_points, write_text_atomic
+
+PARITIES = ("N", "E", "O", "S", "M")  # none, even, odd, space, mark: GW-BASIC's letters
+
+_LINE_NUMBER = re.compile(r"^\d+\s+")
+_OPEN = re.compile(r'^OPEN\s+"([^"]*)"\s*(?:FOR\s+(?:RANDOM|OUTPUT)\s+)?AS\s*#?\s*(\d+)\s*$', re.I)
+_PRINT = re.compile(r'^PRINT\s*#\s*(\d+)\s*,\s*"([^"]*)"\s*;?\s*$', re.I)
+_IGNORED = re.compile(r"^(REM\b.*|'.*|CLOSE\b.*|END\s*)$", re.I)
+_PORT = re.compile(r"^(COM\d):(.*)$", re.I)
+
+
+@dataclass(frozen=True)
+class BasPort:
+    """The serial port a rvm1.bas opens.
+
+    Attributes:
+        port: DOS port name; baudrate [bit/s]; parity: N, E, O, S or M;
+        bytesize: data bits; stopbits: 1 or 2; cts_ms, dsr_ms: GW-BASIC's
+        CTS and DSR time-outs [ms] (``CSn``, ``DSn``; None: left out of the
+        line); file_number: the BASIC file number the commands are printed to.
+    """
+
+    port: str = "COM2"
+    baudrate: int = 9600
+    parity: str = "E"
+    bytesize: int = 7
+    stopbits: int = 2
+    cts_ms: int | None = 5000
+    dsr_ms: int | None = 5000
+    file_number: int = 2
+
+    def open_line(self) -> str:
+        """The OPEN statement, e.g. ``OPEN "COM2:9600,E,7,2,CS5000,DS5000" FOR RANDOM AS #2``."""
+        spec = f"{self.port}:{self.baudrate},{self.parity},{self.bytesize},{self.stopbits}"
+        spec += "".join(f",{key}{ms}" for key, ms in (("CS", self.cts_ms), ("DS", self.dsr_ms)) if ms is not None)
+        return f'OPEN "{spec}" FOR RANDOM AS #{self.file_number}'
+
+
+@dataclass(frozen=True)
+class BasFile:
+    """A read rvm1.bas: its port settings and its commands (with line numbers)."""
+
+    port: BasPort
+    commands: list[Command]
+
+
+def bas_text(commands: Iterable[Command], port: BasPort = BasPort(), numbered: bool = False) -> str:
+    """The text of a rvm1.bas printing ``commands`` to ``port`` (lines end in CR LF)."""
+    lines = [port.open_line()] + [f'PRINT #{port.file_number}, "{c}"' for c in commands]
+    if numbered:
+        lines = [f"{10 * (i + 1)} {line}" for i, line in enumerate(lines)]
+    return "\r\n".join(lines) + "\r\n"
+
+
+def write_bas(path: str | Path, points: Sequence, robot, *, port: BasPort = BasPort(),
+              frame: ControllerFrame = ControllerFrame(), tool_length: bool = False,
+              numbered: bool = False) -> None:
+    """Write the rvm1.bas that drives the real arm through control ``points`` (atomically).
+
+    Args:
+        points: control points in path order; robot: the ``RVM1``.
+        port: the OPEN line's port and frame; frame: the controller frame.
+        tool_length: print ``TL`` (the URDF's tool length) first.
+        numbered: prefix GW-BASIC line numbers.
+    """
+    commands = program_from_points(points, robot, frame=frame, tool_length=tool_length)
+    write_text_atomic(path, bas_text(commands, port, numbered), newline="")
+
+
+def parse_bas(text: str, source: str | Path = "<rvm1.bas>") -> BasFile:
+    """The port and command stream of a rvm1.bas's text.
+
+    Raises:
+        FileFormatError: naming ``source``, the line and what is wrong there.
+    """
+    port: BasPort | None = None
+    commands: list[Command] = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = _LINE_NUMBER.sub("", raw.strip(), count=1)
+        if not line or _IGNORED.match(line):
+            continue
+        if m := _OPEN.match(line):
+            if port is not None:
+                raise FileFormatError(source, number, "a second OPEN statement", "OPEN")
+            port = _port(m.group(1), int(m.group(2)), source, number)
+            continue
+        if m := _PRINT.match(line):
+            if port is None:
+                raise FileFormatError(source, number, "PRINT before the OPEN statement", "PRINT")
+            if int(m.group(1)) != port.file_number:
+                raise FileFormatError(source, number, f"prints to #{m.group(1)}, the port is "
+                                      f"#{port.file_number}", "PRINT")
+            try:
+                commands.append(parse_command(m.group(2), number))
+            except CommandError as exc:
+                raise FileFormatError(source, number, f"{m.group(2)}: {exc.detail}",
+                                      exc.field or exc.command) from None
+            continue
+        raise FileFormatError(source, number, f"not a statement of a device control file: {line!r}")
+    if port is None:
+        raise FileFormatError(source, None, "no OPEN statement for the serial port", "OPEN")
+    return BasFile(port, commands)
+
+
+def read_bas(path: str | Path) -> BasFile:
+    """Read a rvm1.bas (see ``parse_bas``)."""
+    path = Path(path)
+    return parse_bas(path.read_bytes().decode("latin-1"), path)
+
+
+def _port(spec: str, file_number: int, source, number: int) -> BasPort:
+    m = _PORT.match(spec.strip())
+    if not m:
+        raise FileFormatError(source, number, f"{spec!r} is not a COM port (COMn:options)", "OPEN")
+    fields = [f.strip().upper() for f in m.group(2).split(",")]
+    if len(fields) < 4:
+        raise FileFormatError(source, number, f"{spec!r} needs speed, parity, data bits, stop bits", "OPEN")
+    baud, parity, data, stop = fields[:4]
+    if not baud.isdigit():
+        raise FileFormatError(source, number, f"speed {baud!r} is not a number", "OPEN")
+    if parity not in PARITIES:
+        raise FileFormatError(source, number, f"parity {parity!r} is not one of {', '.join(PARITIES)}", "OPEN")
+    if data not in ("5", "6", "7", "8"):
+        raise FileFormatError(source, number, f"data bits {data!r} must be 5..8", "OPEN")
+    if stop not in ("1", "2"):
+        raise FileFormatError(source, number, f"stop bits {stop!r} must be 1 or 2", "OPEN")
+    timeouts: dict[str, int | None] = {"CS": None, "DS": None}
+    for option in fields[4:]:
+        key, value = option[:2], option[2:]
+        if key not in timeouts or not value.isdigit():
+            raise FileFormatError(source, number, f"option {option!r} is not CSn or DSn (n in ms)", "OPEN")
+        timeouts[key] = int(value)
+    return BasPort(m.group(1).upper(), int(baud), parity, int(data), int(stop),
+                   timeouts["CS"], timeouts["DS"], file_number)

@@ -1,0 +1,139 @@
+"""Movemaster programs: the plain command file, and the program a path becomes.
+
+A program file is plain text with one Movemaster command a line, exactly as
+the controller reads it (``PD 1, 0.0, 589.0, 300.0, 0.0, 0.0``); blank lines
+and lines starting with ``#`` are skipped, and every command keeps its line
+number so errors name it.
+
+``program_from_points`` turns control points into the thesis's device
+control sequence: one ``PD n`` per point (the FK pose of its joints in the
+controller frame), then the moves in path order, each preceded by an ``SP``
+line whenever the speed setting changes. Decisions (see ``docs/RVM1.md``):
+- speed level: the point's VEL rounded to the nearest whole level;
+- acceleration: ``H`` if ACC >= ``HIGH_ACCELERATION_FROM`` (midway between
+  the fractions L = 0.5 and H = 1.0 stand for in the controller), else ``L``;
+- hand: ``O`` where the opening is the gripper's full opening (within
+  ``OPEN_TOLERANCE_MM``), else ``C`` — 19.9 mm is a hand closed on a block;
+- a straight point (``straight=True``) becomes ``MS n, k`` with ``k``
+  intermediate points at most ``STRAIGHT_STEP_MM`` apart; the first point is
+  always ``MO`` (where the arm comes from is not known);
+- ``TL`` (the URDF's tool length) can open the program, so the controller
+  computes the tool point as the simulation does.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from ..exceptions import CommandError, FileFormatError, VRSError
+from .commands import MAX_POSITION, Command, command, parse_command
+from .controller import ACCELERATION
+from .frames import ControllerFrame, tool_length_mm
+
+OPEN_TOLERANCE_MM = 0.05  # [mm] an opening this close to the full opening counts as open
+HIGH_ACCELERATION_FROM = (ACCELERATION["H"] + ACCELERATION["L"]) / 2.0  # ACC at and above: SP n, H
+STRAIGHT_STEP_MM = 10.0  # [mm] largest spacing of an MS move's intermediate points
+COMMENT = "#"
+
+
+def speed_command(vel: float, acc: float) -> Command:
+    """``SP level, H|L`` for a control point's VEL (0..9) and ACC (fraction of full)."""
+    return command("SP", int(math.floor(vel + 0.5)), "H" if acc >= HIGH_ACCELERATION_FROM else "L")
+
+
+def hand_letter(opening_mm: float, robot) -> str:
+    """``"O"`` if the finger opening [mm] is the full opening, else ``"C"``."""
+    return "O" if opening_mm >= robot.gripper_range[1] - OPEN_TOLERANCE_MM else "C"
+
+
+def program_from_points(points: Sequence, robot, *, frame: ControllerFrame = ControllerFrame(),
+                        tool_length: bool = False) -> list[Command]:
+    """The Movemaster program that drives the real arm through ``points``.
+
+    Args:
+        points: control points (``vrs_nb.controlpoints.ControlPoint``) in path order.
+        robot: the ``RVM1`` whose kinematics give each point's pose.
+        frame: the controller frame in the workcell (identity: the thesis).
+        tool_length: start with ``TL`` set to the URDF's tool length.
+
+    Raises:
+        VRSError: no points, or more than the controller's 629 positions.
+    """
+    points = list(points)
+    if not points:
+        raise VRSError("no control points: nothing to program")
+    if len(points) > MAX_POSITION:
+        raise VRSError(f"{len(points)} control points: the controller stores at most {MAX_POSITION} positions")
+    poses = [frame.to_controller(robot.kinematics.fk(p.q)) for p in points]
+    program = [command("TL", tool_length_mm(robot))] if tool_length else []
+    program += [command("PD", n, *pose) for n, pose in enumerate(poses, start=1)]
+    speed = None
+    for n, (point, pose) in enumerate(zip(points, poses), start=1):
+        wanted = speed_command(point.vel, point.acc)
+        if wanted != speed:
+            program.append(wanted)
+            speed = wanted
+        hand = hand_letter(point.gripper, robot)
+        if point.straight and n > 1:
+            program.append(command("MS", n, _intermediate_points(poses[n - 2], pose), hand))
+        else:
+            program.append(command("MO", n, hand))
+    return program
+
+
+def _intermediate_points(start, end) -> int:
+    segments = math.ceil(start.distance_mm(end) / STRAIGHT_STEP_MM)
+    return min(99, max(1, segments - 1))
+
+
+def parse_program(text: str, source: str | Path = "<program>") -> list[Command]:
+    """Commands of a program file's text, each with its 1-based line number.
+
+    Raises:
+        FileFormatError: naming ``source``, the line and the argument at fault.
+    """
+    program = []
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith(COMMENT):
+            continue
+        try:
+            program.append(parse_command(line, number))
+        except CommandError as exc:
+            raise FileFormatError(source, number, f"{line}: {exc.detail}", exc.field or exc.command) from None
+    return program
+
+
+def read_program(path: str | Path) -> list[Command]:
+    """Read a plain Movemaster program file (see ``parse_program``)."""
+    path = Path(path)
+    return parse_program(path.read_text(encoding="ascii", errors="replace"), path)
+
+
+def program_text(commands: Iterable[Command], header: str | None = None) -> str:
+    """A program file's text: optional ``#`` header lines, then one command a line."""
+    lines = [f"{COMMENT} {h}".rstrip() for h in header.splitlines()] if header else []
+    lines += [str(c) for c in commands]
+    return "\n".join(lines) + "\n"
+
+
+def write_program(path: str | Path, commands: Iterable[Command], header: str | None = None) -> None:
+    """Write a program file atomically (see ``program_text``)."""
+    write_text_atomic(path, program_text(commands, header))
+
+
+def write_text_atomic(path: str | Path, text: str, newline: str = "\n") -> None:
+    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="ascii", newline=newline) as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
