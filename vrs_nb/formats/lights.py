@@ -1,0 +1,101 @@
+"""lights.lts, the thesis's directional lights file, read and written.
+
+Layout (Appendix): one light per line, seven numbers separated by white
+space: the light's position X Y Z [mm], its direction DX DY DZ, and its
+intensity (1.0 brightest, 0.0 off). Blank lines are skipped. Reading is
+strict and all-or-nothing: a wrong count, a non-number, a zero direction or
+an intensity outside 0..1 raises ``FileFormatError`` naming file, line and field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+from ..exceptions import FileFormatError, WorkcellError
+from .points import write_text_atomic
+
+FIELDS = ("X", "Y", "Z", "DX", "DY", "DZ", "INTENSITY")
+
+
+@dataclass(frozen=True)
+class Light:
+    """A directional light.
+
+    Attributes:
+        position: (x, y, z) [mm]; direction: (dx, dy, dz), not normalised, non-zero;
+        intensity: 0..1.
+    """
+
+    position: tuple[float, float, float]
+    direction: tuple[float, float, float]
+    intensity: float
+
+    def __post_init__(self) -> None:
+        try:
+            position = tuple(float(v) for v in self.position)
+            direction = tuple(float(v) for v in self.direction)
+            intensity = float(self.intensity)
+        except (TypeError, ValueError):
+            raise WorkcellError(None, "light", f"not numbers: {self!r}") from None
+        if len(position) != 3 or len(direction) != 3:
+            raise WorkcellError(None, "light", "position and direction need three numbers each")
+        if not all(math.isfinite(v) for v in (*position, *direction, intensity)):
+            raise WorkcellError(None, "light", "numbers must be finite")
+        if not any(direction):
+            raise WorkcellError(None, "DX", "the direction must not be zero")
+        if not 0.0 <= intensity <= 1.0:
+            raise WorkcellError(None, "INTENSITY", f"{intensity:g} outside 0..1")
+        object.__setattr__(self, "position", position)
+        object.__setattr__(self, "direction", direction)
+        object.__setattr__(self, "intensity", intensity)
+
+
+def read_lights(path) -> list[Light]:
+    """The lights of a lights.lts file.
+
+    Raises:
+        FileFormatError: the first problem, with line number and field name.
+        OSError: the file cannot be read.
+    """
+    path = Path(path)
+    lights = []
+    for number, line in enumerate(path.read_bytes().decode("latin-1").splitlines(), start=1):
+        fields = line.split()
+        if not fields:
+            continue
+        if len(fields) != len(FIELDS):
+            raise FileFormatError(path, number, f"{len(fields)} numbers, expected {len(FIELDS)} ("
+                                  + " ".join(FIELDS) + ")")
+        values = []
+        for name, text in zip(FIELDS, fields):
+            try:
+                value = float(text)
+            except ValueError:
+                value = math.nan
+            if not math.isfinite(value):
+                raise FileFormatError(path, number, f"not a number: {text!r}", field=name)
+            values.append(value)
+        try:
+            lights.append(Light(tuple(values[0:3]), tuple(values[3:6]), values[6]))
+        except WorkcellError as exc:
+            raise FileFormatError(path, number, exc.detail, field=exc.field) from None
+    return lights
+
+
+def write_lights(path, lights: Iterable[Light]) -> None:
+    """Write ``lights`` as a lights.lts file (atomically)."""
+    rows = [" ".join(_number(v) for v in (*light.position, *light.direction, light.intensity)) for light in lights]
+    write_text_atomic(path, "".join(row + "\n" for row in rows))
+
+
+def _number(value: float) -> str:
+    """A number with at least one decimal, as the thesis writes them (``0.0``, ``-1.0``, ``0.3``)."""
+    text = repr(float(value))
+    if "e" in text or "E" in text:
+        text = f"{value:.9f}".rstrip("0")
+    if text.endswith("."):
+        text += "0"
+    return "0.0" if text == "-0.0" else text

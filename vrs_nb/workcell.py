@@ -1,0 +1,565 @@
+"""The workcell: the objects beside the robot, the floor, the work table and the lights.
+
+A workcell is what the thesis's ``-d`` option names: a folder holding
+``workcell.obj`` (objects), ``lights.lts`` (lights) and, for other subsystems,
+``points.pts`` and task files. ``Workcell.load(folder)`` / ``save(folder)``.
+
+Objects (``WorkcellObject``) are frozen: every change goes through a
+``Workcell`` method, which validates first and leaves the workcell unchanged
+if the change is refused. Rules (§5.2.3: "VRS will not allow workcell
+objects to fall below the floor or off of the work table"):
+
+* names are unique, non-empty, without white space; ``"floor"`` is reserved;
+* no object reaches below the floor (z = 0) by more than ``CONTACT_TOLERANCE_MM``;
+* every object's footprint lies on the work table, ``DEFAULT_TABLE`` unless
+  given: the square x, y in [-600, 600] mm around the robot base, which holds
+  the arm's whole reach on the floor (shoulder 300 mm up, 589 mm to the tool
+  point: sqrt(589^2 - 300^2) = 507 mm) with room to spare;
+* objects do not overlap when a workcell is loaded or an object is added
+  (moving one into another is left to the jog's intersection detection).
+
+Initial layout (§4.2.6, §5.2.5): the workcell keeps each object's *initial*
+pose besides its current one. Workcell edits (``add``, ``move``, ``rotate``,
+``set_color``, ``remove``) change both; ``set_pose`` (an object carried by the
+gripper) changes the current pose only; ``reset()`` puts every object back at
+its initial pose (the RESET OBJECTS button) and ``save`` writes the initial
+layout, as the thesis's WORKCELL WRITE does. ``set_initial()`` makes the
+current layout the initial one.
+
+Lengths are [mm], angles [deg], colours (r, g, b) floats 0..1 (the thesis's
+0..15 scale divided by 15, so its values round-trip exactly).
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import os
+import shutil
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Iterable, Iterator, Sequence
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import FileFormatError, WorkcellError
+from .formats.lights import Light
+from .units import mm_to_m, m_to_mm
+
+SHAPES = ("box", "cylinder", "mesh")
+DEFAULT_SIZE = (20.0, 40.0, 40.0)  # [mm] the thesis's block: 20 across the grip, 40 long, 40 high
+DEFAULT_COLOR = (12 / 15, 12 / 15, 12 / 15)
+DEFAULT_TABLE = (-600.0, 600.0, -600.0, 600.0)  # [mm] x_min, x_max, y_min, y_max
+DEFAULT_BACKGROUND = (0.0, 0.0, 0.0)  # WorldToolKit's black
+DEFAULT_AMBIENT = 0.4  # fraction of full ambient light; the display subsystem steps it by 10 %
+RESERVED_NAMES = ("floor",)
+# Penetration up to this depth is resting contact, not a collision: the RV-M1's
+# repeatability is +-0.3 mm, and points.pts rounds joints to 1e-3 rad, which puts
+# the tool a few tenths of a mm off, so a block set down on another by a saved
+# path sinks into it by that much (the Appendix path: 0.01 mm).
+CONTACT_TOLERANCE_MM = 0.3
+# The Appendix lights.lts, used when a workcell folder has none.
+DEFAULT_LIGHTS = (
+    Light((0.0, 0.0, 200.0), (0.0, 0.0, -1.0), 0.3),
+    Light((0.0, -200.0, 0.0), (0.0, 1.0, 0.0), 0.3),
+    Light((0.0, 200.0, 0.0), (0.0, -1.0, 0.0), 0.3),
+    Light((200.0, 0.0, 0.0), (-1.0, 0.0, 0.0), 0.3),
+    Light((-200.0, 0.0, 0.0), (1.0, 0.0, 0.0), 0.3),
+)
+WORKCELL_FILE = "workcell.obj"
+LIGHTS_FILE = "lights.lts"
+
+
+def _floats(value, n: int, name: str | None, what: str) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        raise WorkcellError(name, what, f"needs {n} numbers, got {value!r}") from None
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise WorkcellError(name, what, f"needs {n} finite numbers, got {value!r}")
+    return out
+
+
+def check_name(name) -> str:
+    """``name`` if it can name a workcell object, else ``WorkcellError``."""
+    if not isinstance(name, str) or not name or any(c.isspace() for c in name):
+        raise WorkcellError(None, "name", f"{name!r} is not a name (non-empty, no white space)")
+    if name in RESERVED_NAMES:
+        raise WorkcellError(name, "name", "is reserved")
+    return name
+
+
+def quaternion_about_z(rz_deg: float) -> tuple[float, float, float, float]:
+    """Quaternion (qx, qy, qz, qw) of a rotation by ``rz_deg`` [deg] about Z."""
+    half = math.radians(rz_deg) / 2.0
+    return (0.0, 0.0, math.sin(half), math.cos(half))
+
+
+@functools.lru_cache(maxsize=64)
+def _mesh(path: str, scale: tuple[float, float, float], mtime: float):
+    """(convex hull geometry [m], vertices [mm]) of a mesh file scaled by ``scale``."""
+    del mtime  # part of the cache key only: an edited file is loaded again
+    bvh = coal.MeshLoader().load(path, np.array(scale))
+    vertices = m_to_mm(np.array(bvh.vertices(), dtype=float))
+    bvh.buildConvexHull(True, "Qt")
+    return bvh.convex, vertices
+
+
+@dataclass(frozen=True)
+class WorkcellObject:
+    """One object of the workcell.
+
+    Attributes:
+        name: unique name, e.g. ``"block1"``.
+        shape: ``"box"`` (size = edge lengths), ``"cylinder"`` (size = diameter,
+            diameter, height; axis along the object's Z) or ``"mesh"`` (size = scale
+            factors of ``mesh_file``, whose units are mm).
+        size: (sx, sy, sz) [mm] (mesh: scale factors).
+        position: (x, y, z) of the object's centre [mm] (a mesh: its file origin).
+        quaternion: (qx, qy, qz, qw) orientation, kept as given (normalised where used).
+        color: (r, g, b) floats 0..1.
+        mesh_file: for a mesh, the file name, relative to ``mesh_dir``.
+        mesh_dir: folder ``mesh_file`` is found in (the workcell folder); not part
+            of the object's identity.
+    """
+
+    name: str
+    shape: str = "box"
+    size: tuple[float, float, float] = DEFAULT_SIZE
+    position: tuple[float, float, float] = (0.0, 0.0, 20.0)
+    quaternion: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    color: tuple[float, float, float] = DEFAULT_COLOR
+    mesh_file: str | None = None
+    mesh_dir: Path | None = field(default=None, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        name = check_name(self.name)
+        if self.shape not in SHAPES:
+            raise WorkcellError(name, "shape", f"{self.shape!r} is not one of {', '.join(SHAPES)}")
+        size = _floats(self.size, 3, name, "size")
+        if min(size) <= 0:
+            raise WorkcellError(name, "size", f"{size} must be positive")
+        if self.shape == "cylinder" and size[0] != size[1]:
+            raise WorkcellError(name, "size", f"a cylinder needs SX = SY (the diameter), got {size[0]} and {size[1]}")
+        quaternion = _floats(self.quaternion, 4, name, "quaternion")
+        norm = math.sqrt(sum(v * v for v in quaternion))
+        if abs(norm - 1.0) > 0.01:
+            raise WorkcellError(name, "quaternion", f"{quaternion} is not a unit quaternion (norm {norm:.5f})")
+        color = _floats(self.color, 3, name, "color")
+        if not all(0.0 <= c <= 1.0 for c in color):
+            raise WorkcellError(name, "color", f"{color}: components must lie in 0..1")
+        if self.shape == "mesh":
+            if not self.mesh_file or any(c.isspace() for c in self.mesh_file):
+                raise WorkcellError(name, "mesh_file", f"a mesh needs a file name without white space, got {self.mesh_file!r}")
+        elif self.mesh_file is not None:
+            raise WorkcellError(name, "mesh_file", f"only a mesh has a file, not a {self.shape}")
+        object.__setattr__(self, "size", size)
+        object.__setattr__(self, "position", _floats(self.position, 3, name, "position"))
+        object.__setattr__(self, "quaternion", quaternion)
+        object.__setattr__(self, "color", color)
+        if self.mesh_dir is not None:
+            object.__setattr__(self, "mesh_dir", Path(self.mesh_dir))
+
+    # ----------------------------------------------------------- pose
+    @property
+    def rotation(self) -> np.ndarray:
+        """3x3 rotation of the object in the station frame."""
+        qx, qy, qz, qw = self.quaternion
+        return pin.Quaternion(qw, qx, qy, qz).normalized().toRotationMatrix()
+
+    @property
+    def transform(self) -> np.ndarray:
+        """4x4 homogeneous transform of the object, translation [mm]."""
+        out = np.eye(4)
+        out[:3, :3] = self.rotation
+        out[:3, 3] = self.position
+        return out
+
+    @property
+    def rz(self) -> float:
+        """Rotation about Z [deg]: heading of the object's X axis, in (-180, 180]."""
+        r = self.rotation
+        return math.degrees(math.atan2(r[1, 0], r[0, 0]))
+
+    def with_rz(self, rz_deg: float) -> "WorkcellObject":
+        """A copy turned about the vertical through its centre so that ``rz`` is ``rz_deg`` [deg]."""
+        turn = pin.Quaternion(*_wxyz(quaternion_about_z(rz_deg - self.rz)))
+        qx, qy, qz, qw = self.quaternion
+        q = (turn * pin.Quaternion(qw, qx, qy, qz).normalized()).normalized()
+        return replace(self, quaternion=(q.x, q.y, q.z, q.w))
+
+    def with_transform(self, transform: np.ndarray) -> "WorkcellObject":
+        """A copy at the pose of a 4x4 transform (translation [mm])."""
+        q = pin.Quaternion(np.asarray(transform[:3, :3], dtype=float)).normalized()
+        return replace(self, position=tuple(float(v) for v in transform[:3, 3]), quaternion=(q.x, q.y, q.z, q.w))
+
+    # -------------------------------------------------------- extents
+    @property
+    def mesh_path(self) -> Path | None:
+        """Where the mesh file is (None for a box or cylinder)."""
+        if self.mesh_file is None:
+            return None
+        return (self.mesh_dir or Path.cwd()) / self.mesh_file
+
+    def _mesh(self):
+        path = self.mesh_path
+        try:
+            return _mesh(str(path), self.size, path.stat().st_mtime)
+        except (OSError, ValueError, RuntimeError) as exc:
+            raise WorkcellError(self.name, "mesh_file", f"cannot load {path}: {exc}") from None
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned bounding box (lower, upper corner) in the station frame [mm]."""
+        r = self.rotation
+        centre = np.array(self.position)
+        if self.shape == "box":
+            half = np.abs(r) @ (np.array(self.size) / 2.0)
+        elif self.shape == "cylinder":
+            radius, half_height = self.size[0] / 2.0, self.size[2] / 2.0
+            axis = r[:, 2]
+            half = np.abs(axis) * half_height + radius * np.sqrt(np.clip(1.0 - axis**2, 0.0, 1.0))
+        else:
+            points = self._mesh()[1] @ r.T + centre
+            return points.min(axis=0), points.max(axis=0)
+        return centre - half, centre + half
+
+    @property
+    def bottom(self) -> float:
+        """Lowest z of the object [mm]."""
+        return float(self.bounds()[0][2])
+
+    @property
+    def top(self) -> float:
+        """Highest z of the object [mm] (where an object set on it rests)."""
+        return float(self.bounds()[1][2])
+
+    # ------------------------------------------------------ collision
+    def geometry(self) -> coal.CollisionGeometry:
+        """The object's Coal shape in its own frame [m] (a mesh: its convex hull)."""
+        if self.shape == "box":
+            return coal.Box(*mm_to_m(np.array(self.size)))
+        if self.shape == "cylinder":
+            return coal.Cylinder(mm_to_m(self.size[0] / 2.0), mm_to_m(self.size[2]))
+        return self._mesh()[0]
+
+    def placement(self) -> pin.SE3:
+        """The object's pose as a Pinocchio SE3 [m]."""
+        return pin.SE3(self.rotation, mm_to_m(np.array(self.position)))
+
+
+def _wxyz(q: Sequence[float]) -> tuple[float, float, float, float]:
+    return (q[3], q[0], q[1], q[2])
+
+
+def overlaps(objects: Sequence[WorkcellObject],
+             tolerance_mm: float = CONTACT_TOLERANCE_MM) -> list[tuple[str, str, float]]:
+    """Every pair of objects penetrating deeper than ``tolerance_mm``: (a, b, depth [mm])."""
+    objects = list(objects)
+    if len(objects) < 2:
+        return []
+    lo = np.array([o.bounds()[0] for o in objects])
+    hi = np.array([o.bounds()[1] for o in objects])
+    near = np.all((lo[:, None, :] < hi[None, :, :] - tolerance_mm) & (lo[None, :, :] < hi[:, None, :] - tolerance_mm),
+                  axis=2)
+    request = coal.CollisionRequest(coal.CONTACT, 1)
+    request.security_margin = -mm_to_m(tolerance_mm)
+    out = []
+    for i, j in zip(*np.nonzero(np.triu(near, 1))):
+        a, b = objects[i], objects[j]
+        result = coal.CollisionResult()
+        if coal.collide(a.geometry(), coal.Transform3s(a.placement()), b.geometry(),
+                        coal.Transform3s(b.placement()), request, result):
+            out.append((a.name, b.name, float(m_to_mm(-result.getContact(0).penetration_depth))))
+    return out
+
+
+class Workcell:
+    """The objects of a workcell, in order, with floor, table, lights and background.
+
+    Args:
+        objects: the workcell objects (their order is kept: the file order).
+        lights: directional lights (``DEFAULT_LIGHTS`` if None).
+        table: work table extent (x_min, x_max, y_min, y_max) [mm].
+        background: background colour (r, g, b) 0..1.
+        ambient: ambient light level 0..1.
+        folder: the workcell folder (where mesh files are found).
+
+    Raises:
+        WorkcellError: a duplicate name, an object below the floor, off the
+        table, or two objects overlapping.
+    """
+
+    def __init__(self, objects: Iterable[WorkcellObject] = (), *, lights: Iterable[Light] | None = None,
+                 table: Sequence[float] = DEFAULT_TABLE, background: Sequence[float] = DEFAULT_BACKGROUND,
+                 ambient: float = DEFAULT_AMBIENT, folder: str | Path | None = None):
+        self._table = self._checked_table(table)
+        self._folder = Path(folder) if folder is not None else None
+        self._objects: dict[str, WorkcellObject] = {}
+        for obj in objects:
+            if obj.name in self._objects:
+                raise WorkcellError(obj.name, "name", "appears twice")
+            self._check_placement(obj)
+            self._objects[obj.name] = self._in_folder(obj)
+        clash = overlaps(list(self._objects.values()))
+        if clash:
+            a, b, depth = clash[0]
+            raise WorkcellError(b, "overlap", f"overlaps {a} by {depth:.3f} mm")
+        self._initial = dict(self._objects)
+        self._lights: tuple[Light, ...] = tuple(DEFAULT_LIGHTS if lights is None else lights)
+        self._background = _floats(background, 3, None, "background")
+        self.background = self._background  # validates the range
+        self.ambient = ambient
+        self._revision = 0
+
+    # --------------------------------------------------------------- files
+    @classmethod
+    def load(cls, folder: str | Path, *, table: Sequence[float] = DEFAULT_TABLE) -> "Workcell":
+        """Read a workcell folder (the thesis's ``-d``): workcell.obj and, if present, lights.lts.
+
+        Raises:
+            FileFormatError: a malformed file, or an object the workcell refuses
+                (below the floor, off the table, overlapping): file, line, field named.
+            OSError: no workcell.obj in ``folder``.
+        """
+        from .formats.lights import read_lights
+        from .formats.workcell_obj import read_workcell_obj_lines
+
+        folder = Path(folder)
+        path = folder / WORKCELL_FILE
+        objects, lines = read_workcell_obj_lines(path)
+        lights_path = folder / LIGHTS_FILE
+        lights = read_lights(lights_path) if lights_path.exists() else None
+        try:
+            return cls(objects, lights=lights, table=table, folder=folder)
+        except WorkcellError as exc:
+            raise FileFormatError(path, lines.get(exc.name), exc.detail if exc.name else str(exc),
+                                  field=f"{exc.name} {exc.field}" if exc.name else exc.field) from None
+
+    def save(self, folder: str | Path) -> None:
+        """Write the initial layout to ``folder``/workcell.obj and the lights to lights.lts.
+
+        Each file is written atomically; mesh files the folder lacks are copied in.
+        """
+        from .formats.lights import write_lights
+        from .formats.workcell_obj import write_workcell_obj
+
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        for obj in self._initial.values():
+            if obj.mesh_file is not None and not (folder / obj.mesh_file).exists():
+                target = folder / obj.mesh_file
+                target.parent.mkdir(parents=True, exist_ok=True)
+                tmp = target.with_name(target.name + ".tmp")
+                shutil.copyfile(obj.mesh_path, tmp)
+                os.replace(tmp, target)
+        write_workcell_obj(folder / WORKCELL_FILE, list(self._initial.values()))
+        write_lights(folder / LIGHTS_FILE, self._lights)
+
+    def copy(self) -> "Workcell":
+        """An independent copy (current and initial layouts, lights, table, colours)."""
+        return copy.copy(self)
+
+    def __copy__(self) -> "Workcell":
+        new = object.__new__(Workcell)
+        new.__dict__.update(self.__dict__)
+        new._objects = dict(self._objects)
+        new._initial = dict(self._initial)
+        new._revision = 0
+        return new
+
+    # ------------------------------------------------------------ reading
+    @property
+    def folder(self) -> Path | None:
+        """The workcell folder (where mesh files are found), None if built in memory."""
+        return self._folder
+
+    @property
+    def table(self) -> tuple[float, float, float, float]:
+        """Work table extent (x_min, x_max, y_min, y_max) [mm]."""
+        return self._table
+
+    @property
+    def revision(self) -> int:
+        """A counter that grows with every change (lets a collision world notice edits)."""
+        return self._revision
+
+    @property
+    def objects(self) -> list[WorkcellObject]:
+        """The objects at their current poses, in order."""
+        return list(self._objects.values())
+
+    @property
+    def names(self) -> list[str]:
+        """Object names, in order."""
+        return list(self._objects)
+
+    def __len__(self) -> int:
+        return len(self._objects)
+
+    def __iter__(self) -> Iterator[WorkcellObject]:
+        return iter(list(self._objects.values()))
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._objects
+
+    def __getitem__(self, name: str) -> WorkcellObject:
+        return self._objects[self._known(name)]
+
+    def initial(self, name: str) -> WorkcellObject:
+        """The object as the initial layout has it."""
+        return self._initial[self._known(name)]
+
+    @property
+    def initial_objects(self) -> list[WorkcellObject]:
+        """The initial layout (what ``save`` writes and ``reset`` restores), in order."""
+        return list(self._initial.values())
+
+    def overlaps(self) -> list[tuple[str, str, float]]:
+        """Pairs of objects overlapping now: (a, b, depth [mm])."""
+        return overlaps(self.objects)
+
+    # ------------------------------------------------------- display state
+    @property
+    def lights(self) -> tuple[Light, ...]:
+        """The directional lights (from lights.lts)."""
+        return self._lights
+
+    @lights.setter
+    def lights(self, lights: Iterable[Light]) -> None:
+        lights = tuple(lights)
+        if not all(isinstance(light, Light) for light in lights):
+            raise WorkcellError(None, "lights", "every light must be a Light")
+        self._lights = lights
+        self._changed()
+
+    @property
+    def background(self) -> tuple[float, float, float]:
+        """Background colour (r, g, b) 0..1."""
+        return self._background
+
+    @background.setter
+    def background(self, rgb: Sequence[float]) -> None:
+        rgb = _floats(rgb, 3, None, "background")
+        if not all(0.0 <= c <= 1.0 for c in rgb):
+            raise WorkcellError(None, "background", f"{rgb}: components must lie in 0..1")
+        self._background = rgb
+        self._changed()
+
+    @property
+    def ambient(self) -> float:
+        """Ambient light level 0..1."""
+        return self._ambient
+
+    @ambient.setter
+    def ambient(self, level: float) -> None:
+        level = _floats([level], 1, None, "ambient")[0]
+        if not 0.0 <= level <= 1.0:
+            raise WorkcellError(None, "ambient", f"{level} must lie in 0..1")
+        self._ambient = level
+        self._changed()
+
+    # ---------------------------------------------------------------- edits
+    def add(self, obj: WorkcellObject) -> None:
+        """Add an object (it becomes part of the initial layout too).
+
+        Raises ``WorkcellError`` if its name is taken, it is below the floor, off
+        the table, or overlaps an object already there.
+        """
+        if obj.name in self._objects:
+            raise WorkcellError(obj.name, "name", "is already in the workcell")
+        obj = self._in_folder(obj)
+        self._check_placement(obj)
+        clash = [c for c in overlaps([*self._objects.values(), obj]) if obj.name in c[:2]]
+        if clash:
+            a, b, depth = clash[0]
+            raise WorkcellError(obj.name, "overlap", f"overlaps {a if b == obj.name else b} by {depth:.3f} mm")
+        self._objects[obj.name] = obj
+        self._initial[obj.name] = obj
+        self._changed()
+
+    def remove(self, name: str) -> WorkcellObject:
+        """Take an object out of the workcell; returns it."""
+        obj = self._objects.pop(self._known(name))
+        del self._initial[name]
+        self._changed()
+        return obj
+
+    def move(self, name: str, position: Sequence[float]) -> None:
+        """Put an object's centre at ``position`` (x, y, z) [mm] (initial layout too)."""
+        self._edit_pose(replace(self[name], position=_floats(position, 3, name, "position")))
+
+    def rotate(self, name: str, rz_deg: float) -> None:
+        """Turn an object about the vertical through its centre to ``rz_deg`` [deg] (initial layout too)."""
+        self._edit_pose(self[name].with_rz(_floats([rz_deg], 1, name, "rz")[0]))
+
+    def set_color(self, name: str, rgb: Sequence[float]) -> None:
+        """Set an object's colour (r, g, b) 0..1, now and in the initial layout."""
+        obj = replace(self[name], color=rgb)
+        self._objects[name] = obj
+        self._initial[name] = replace(self._initial[name], color=obj.color)
+        self._changed()
+
+    def set_pose(self, name: str, position: Sequence[float], quaternion: Sequence[float]) -> None:
+        """Set an object's current pose only (an object carried or set down by the gripper).
+
+        Only the name and the numbers are checked: where the gripper leaves an
+        object is a fact of the simulation (a collision is reported there).
+        """
+        obj = replace(self[name], position=position, quaternion=quaternion)
+        self._objects[name] = obj
+        self._changed()
+
+    def reset(self) -> None:
+        """Put every object back at its initial pose (the RESET OBJECTS button)."""
+        self._objects = dict(self._initial)
+        self._changed()
+
+    def set_initial(self) -> None:
+        """Make the current layout the initial one."""
+        self._initial = dict(self._objects)
+        self._changed()
+
+    # ------------------------------------------------------------ helpers
+    def _known(self, name: str) -> str:
+        if name not in self._objects:
+            raise WorkcellError(name, "name", "no such workcell object"
+                                + (f" (objects: {', '.join(self._objects)})" if self._objects else ""))
+        return name
+
+    def _edit_pose(self, obj: WorkcellObject) -> None:
+        self._check_placement(obj)
+        self._objects[obj.name] = obj
+        self._initial[obj.name] = obj
+        self._changed()
+
+    def _in_folder(self, obj: WorkcellObject) -> WorkcellObject:
+        if obj.shape == "mesh" and obj.mesh_dir is None and self._folder is not None:
+            return replace(obj, mesh_dir=self._folder)
+        return obj
+
+    def _check_placement(self, obj: WorkcellObject) -> None:
+        lo, hi = obj.bounds()
+        if lo[2] < -CONTACT_TOLERANCE_MM:
+            raise WorkcellError(obj.name, "z", f"below the floor: its bottom is at z = {lo[2]:.3f} mm")
+        x_min, x_max, y_min, y_max = self._table
+        if lo[0] < x_min or hi[0] > x_max or lo[1] < y_min or hi[1] > y_max:
+            raise WorkcellError(
+                obj.name, "position",
+                f"off the work table: it spans x {lo[0]:.3f} .. {hi[0]:.3f}, y {lo[1]:.3f} .. {hi[1]:.3f} mm, "
+                f"the table x {x_min:g} .. {x_max:g}, y {y_min:g} .. {y_max:g} mm")
+
+    @staticmethod
+    def _checked_table(table: Sequence[float]) -> tuple[float, float, float, float]:
+        x_min, x_max, y_min, y_max = _floats(table, 4, None, "table")
+        if not (x_min < x_max and y_min < y_max):
+            raise WorkcellError(None, "table", f"{table} is not (x_min, x_max, y_min, y_max) with min < max")
+        return (x_min, x_max, y_min, y_max)
+
+    def _changed(self) -> None:
+        self._revision = getattr(self, "_revision", 0) + 1
+
+    def __repr__(self) -> str:
+        return f"Workcell({', '.join(self._objects)})"
