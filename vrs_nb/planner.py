@@ -83,8 +83,9 @@ class Trajectory:
         q: (N, 5) arm joints [rad]; qd: (N, 5) [rad/s]; qdd: (N, 5) [rad/s^2].
         gripper: (N,) finger opening [mm].
         pose: (N, 5) tool pose x, y, z [mm], pitch, roll [deg].
-        target: (N,) index of the control point each frame is heading to (at a
-            point's own frame: that point).
+        target: (N,) index of the control point each frame is heading to: at the
+            frame a point is reached the arm already heads to the next one (the
+            last frame: the last point). Its VEL and ACC govern that frame's motion.
         point_frames: (M,) frame at which each control point is reached (a stop
             with a gripper change: when the gripper has finished; a via point:
             the frame nearest the instant the path passes it).
@@ -254,7 +255,7 @@ def plan(points: Sequence[ControlPoint], robot, *, fps: int = 30, gripper_time: 
     point_time[vias] = seg_start_frame[sj] + seg_frames[sj] * fraction
     point_time[stop_idx[1:]] = block_start[2::2]
     point_frames = np.rint(point_time).astype(np.int64)
-    target = np.searchsorted(point_time, frame, side="left")
+    target = np.minimum(np.searchsorted(point_time, frame, side="right"), M - 1)
     t = frame / fps
     return Trajectory(fps=fps, t=t, q=q, qd=qd, qdd=qdd, gripper=grip,
                       pose=robot.kinematics.fk_batch(q), target=target.astype(np.int64),
@@ -310,11 +311,24 @@ def _fill_joint_frames(rows, seg, local, fps, seg_first, seg_frames, seg_h, h, Q
     k = np.searchsorted(piece_seg * span + start, seg * span + local, side="right") - 1
     pc = pieces[k]
     u = np.clip((local - start[k]) / length[k], 0.0, 1.0)[:, None]
-    duration = (length[k] / fps)[:, None]  # [s]
-    a, b2, b3 = m0[pc], c2[pc], c3[pc]
-    q[rows] = Q[pc] + u * (a + u * (b2 + u * b3))
-    qd[rows] = (a + u * (2.0 * b2 + 3.0 * b3 * u)) / duration
-    qdd[rows] = (2.0 * b2 + 6.0 * b3 * u) / (duration * duration)
+    rate = (fps / length[k])[:, None]  # 1 / piece duration [1/s]
+    a, b2, b3 = (np.take(c, pc, axis=0) for c in (m0, c2, c3))
+    # Horner, in place: q = p0 + u (a + u (b2 + u b3)); derivatives by the chain rule
+    acc = b3 * (6.0 * u)
+    acc += 2.0 * b2
+    vel = b3 * (3.0 * u)
+    vel += 2.0 * b2
+    vel *= u
+    vel += a
+    pos = b3 * u
+    pos += b2
+    pos *= u
+    pos += a
+    pos *= u
+    pos += np.take(Q, pc, axis=0)
+    q[rows] = pos
+    qd[rows] = vel * rate
+    qdd[rows] = acc * (rate * rate)
 
 
 def _straight_line(robot, qa: np.ndarray, qb: np.ndarray, v_max: np.ndarray, a_max: np.ndarray,
