@@ -193,3 +193,28 @@ class WorkcellError(VRSError, ValueError):
         self.name = name
         self.field = field
         self.detail = detail
+
+
+class TaskError(VRSError, ValueError):
+    """A task cannot be done.
+
+    Attributes:
+        reason: why (unreachable by how much, collision with NAME, object too
+            wide, target occupied or off the table, no such object);
+        task: the task as written (e.g. ``"PUT block1 AT 300 -60 0 0"``);
+        index: its 0-based position in the task list; line: its task-file line
+        (None if it did not come from a file); step: the step that failed
+        (e.g. ``"descend to block1"``).
+    """
+
+    def __init__(self, reason: str, *, task: str | None = None, index: int | None = None,
+                 line: int | None = None, step: str | None = None):
+        where = f"line {line}: " if line is not None else (f"task {index + 1}: " if index is not None else "")
+        what = f"{task}: " if task else ""
+        during = f"{step}: " if step else ""
+        super().__init__(f"{where}{what}{during}{reason}")
+        self.reason = reason
+        self.task = task
+        self.index = index
+        self.line = line
+        self.step = step
