@@ -1,0 +1,573 @@
+"""Intersection detection: the robot, the workcell objects and the floor in one Coal world.
+
+The thesis (§4.2.2.5) detects object-object and object-floor intersection;
+here every link of the arm is checked too, at every frame and between frames.
+
+The world is a Pinocchio ``GeometryModel``: the robot's collision geometry
+from the URDF, every workcell object (on the universe joint, or on the roll
+joint while the gripper holds it) and the floor (a Coal half-space z <= 0).
+Pairs that are never collisions are left out: links joined by a joint, the
+two fingers (they meet when the gripper is closed empty), the robot base and
+the floor it stands on, and a gripped object and the fingers holding it.
+Pairs whose two members cannot move (the base, objects at rest, the floor)
+are checked once per layout; the rest per configuration, through Pinocchio's
+tree broadphase (measured on the blocks workcell: about 2x the per-pair loop;
+on 200 objects about 8x, see benchmarks/collision.py), and a sweep checks its
+sub-steps in batches in parallel.
+
+A penetration up to ``CONTACT_TOLERANCE_MM`` (0.3 mm) is resting contact
+(a block on the floor or set on another block), not a collision: Coal is
+asked with a negative security margin of that size.
+
+Sweeps never step over a collision: between two frames the joints move
+linearly (q(t) = q_a + t dq) and are checked at sub-steps so that no point of
+the robot or of a gripped object moves more than ``max_step_mm`` (2 mm)
+between checks. The bound: a point p carried by revolute joints j moves with
+speed |sum_j dq_j/dt a_j x (p - o_j)| <= sum_j |dq_j/dt| |p - o_j|, and
+|p - o_j| <= R_j, the radius of everything beyond joint j about its origin
+(sum of the joint offsets down the chain, the fingers' full travel, plus
+each body's bounding sphere), a constant; the fingers slide by
+|d opening| / 2. Integrating over the step:
+    displacement <= sum_j |dq_j| R_j + |d opening| / 2.
+A collision is missed only if the parts overlap for less than one sub-step
+of motion, i.e. if the moving part and the obstacle together are thinner than
+2 mm along the motion.
+
+Names in contacts: robot links (``base``, ``body``, ``upper_arm``, ``forearm``,
+``wrist``, ``hand``, ``finger_left``, ``finger_right``), object names, ``floor``.
+Lengths [mm] at the interface, [m] inside Coal and Pinocchio.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Sequence
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import WorkcellError
+from .robot import FINGER_JOINT
+from .units import m_to_mm, mm_to_m
+from .workcell import CONTACT_TOLERANCE_MM, Workcell, WorkcellObject
+
+FLOOR = "floor"
+FINGERS = ("finger_left", "finger_right")  # link names of the gripper's fingers in the URDF
+HAND_JOINT = "roll"  # a gripped object rides on this joint (the hand link)
+KINDS = ("robot-robot", "robot-object", "robot-floor", "object-object", "object-floor", "gripped-object")
+DEFAULT_MAX_STEP_MM = 2.0
+_BATCH = 1024  # sub-steps per parallel batch (a sweep stops after the first batch with a hit)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Two things interpenetrating deeper than the contact tolerance.
+
+    Attributes:
+        a, b: names (robot link, workcell object or ``floor``); ``a`` is the
+            moving one (the robot link or the gripped object) where one moves.
+        depth_mm: penetration depth [mm].
+        kind: one of ``KINDS``.
+    """
+
+    a: str
+    b: str
+    depth_mm: float
+    kind: str
+
+    def __str__(self) -> str:
+        return f"{self.a} - {self.b} ({self.kind}) {self.depth_mm:.3f} mm"
+
+
+@dataclass(frozen=True)
+class Distance:
+    """The closest pair: ``distance_mm`` (negative: penetration) between ``a`` and ``b``."""
+
+    distance_mm: float
+    a: str
+    b: str
+    kind: str
+
+
+@dataclass(frozen=True)
+class SweepHit:
+    """The first collision of a sweep.
+
+    Attributes:
+        frame: the frame the robot moves into when it happens (the collision lies
+            between ``frame - 1`` and ``frame``, or at ``frame``).
+        fraction: where in that step (1.0: at ``frame`` itself).
+        contacts: every contact at that check, deepest first; ``contact``: the deepest.
+        q: arm joints there [rad]; gripper_mm: finger opening there [mm].
+    """
+
+    frame: int
+    fraction: float
+    contacts: tuple[Contact, ...]
+    q: np.ndarray
+    gripper_mm: float
+
+    @property
+    def contact(self) -> Contact:
+        return self.contacts[0]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """Frames ``start`` .. ``stop`` (inclusive) during which nothing is gripped or released.
+
+    Attributes:
+        objects: every workcell object, the resting ones at their poses (the
+            gripped one at its pose when it was gripped).
+        attached: the gripped object's name, or None.
+        grip: the gripped object's pose in the hand (roll joint) frame [m], or None.
+    The step into ``start`` (from ``start - 1``) belongs to this phase.
+    """
+
+    start: int
+    stop: int
+    objects: tuple[WorkcellObject, ...]
+    attached: str | None = None
+    grip: pin.SE3 | None = None
+
+
+class _Layout:
+    """One collision model: the robot, the resting objects, the floor, maybe a gripped object."""
+
+    def __init__(self, world: "CollisionWorld", objects: Sequence[WorkcellObject],
+                 attached: str | None, grip: pin.SE3 | None):
+        model = world.robot.model
+        robot_geoms = world.robot.collision_model.geometryObjects
+        self.gm = gm = pin.GeometryModel()
+        names, moving = [], []
+        for g in robot_geoms:
+            gm.addGeometryObject(pin.GeometryObject(g))
+            names.append(model.frames[g.parentFrame].name)
+            moving.append(g.parentJoint != 0)
+        n_robot = len(names)
+        resting, self.attached_index = [], None
+        for obj in objects:
+            if obj.name == attached:
+                self.attached_index = gm.addGeometryObject(pin.GeometryObject(
+                    obj.name, world.hand_joint, world.hand_frame, grip, obj.geometry()))
+            else:
+                resting.append(gm.addGeometryObject(pin.GeometryObject(
+                    obj.name, 0, 0, obj.placement(), obj.geometry())))
+            names.append(obj.name)
+        floor = gm.addGeometryObject(pin.GeometryObject(
+            FLOOR, 0, 0, pin.SE3.Identity(), coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)))
+        names.append(FLOOR)
+        self.names = names
+
+        pairs: list[tuple[int, int, str]] = []  # checked per configuration
+        fixed: list[tuple[int, int, str]] = []  # checked once
+        joint_of = [g.parentJoint for g in robot_geoms]
+        for i in range(n_robot):
+            for j in range(i + 1, n_robot):
+                if not world.ignored(joint_of[i], joint_of[j], names[i], names[j]):
+                    pairs.append((i, j, "robot-robot"))
+            for o in resting:
+                (pairs if moving[i] else fixed).append((i, o, "robot-object"))
+            if moving[i]:
+                pairs.append((i, floor, "robot-floor"))
+        for k, o in enumerate(resting):
+            for o2 in resting[k + 1:]:
+                fixed.append((o, o2, "object-object"))
+            fixed.append((o, floor, "object-floor"))
+        if self.attached_index is not None:
+            a = self.attached_index
+            pairs += [(a, i, "gripped-object") for i in range(n_robot) if names[i] not in FINGERS]
+            pairs += [(a, o, "gripped-object") for o in (*resting, floor)]
+        self.pairs = pairs
+        for i, j, _ in pairs:
+            gm.addCollisionPair(pin.CollisionPair(i, j))
+        self.gd = pin.GeometryData(gm)
+        self._configure(self.gd, world.tolerance_mm)
+        self.broadphase = pin.TreeBroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self.gd)
+        self._pool = None
+        self._world = world
+        self.fixed_contacts = self._fixed_contacts(fixed, world.tolerance_mm)
+        self.reach = self._reach(world)
+
+    @staticmethod
+    def _configure(gd: pin.GeometryData, tolerance_mm: float) -> None:
+        for request in gd.collisionRequests:
+            request.security_margin = -mm_to_m(tolerance_mm)
+            request.enable_contact = True
+            request.num_max_contacts = 1
+
+    def pool(self):
+        """Broadphase managers for parallel batches (built on first use)."""
+        if self._pool is None:
+            world = self._world
+            self._pool = pin.TreeBroadPhaseManagerPool_DynamicAABBTreeCollisionManager(
+                world.robot.model, self.gm, world.threads)
+            for gd in self._pool.getGeometryDatas():
+                self._configure(gd, world.tolerance_mm)
+        return self._pool
+
+    def _fixed_contacts(self, fixed, tolerance_mm: float) -> tuple[Contact, ...]:
+        request = coal.CollisionRequest(coal.CONTACT, 1)
+        request.security_margin = -mm_to_m(tolerance_mm)
+        objects = self.gm.geometryObjects  # all on the universe joint: placement = pose
+        out = []
+        for i, j, kind in fixed:
+            result = coal.CollisionResult()
+            if coal.collide(objects[i].geometry, coal.Transform3s(objects[i].placement),
+                            objects[j].geometry, coal.Transform3s(objects[j].placement), request, result):
+                out.append(Contact(self.names[i], self.names[j],
+                                   float(m_to_mm(-result.getContact(0).penetration_depth)), kind))
+        return tuple(sorted(out, key=lambda c: -c.depth_mm))
+
+    def _reach(self, world: "CollisionWorld") -> np.ndarray:
+        """R_j [mm] for the five arm joints: radius of everything beyond joint j about its origin."""
+        model = world.robot.model
+        radius = np.zeros(model.njoints)  # bounding radius of the bodies on each joint, about its origin
+        for k, g in enumerate(self.gm.geometryObjects):
+            if g.parentJoint == 0:
+                continue
+            geometry = g.geometry
+            geometry.computeLocalAABB()
+            centre = g.placement.act(np.asarray(geometry.aabb_center))
+            radius[g.parentJoint] = max(radius[g.parentJoint], np.linalg.norm(centre) + geometry.aabb_radius)
+        offset = np.array([np.linalg.norm(p.translation) for p in model.jointPlacements])
+        for j in range(1, model.njoints):  # a finger can slide out by half the full opening
+            if model.names[j] in FINGERS:
+                offset[j] += mm_to_m(world.robot.gripper_range[1] / 2.0)
+        reach = np.zeros(model.njoints)
+        for k in range(1, model.njoints):  # walk up from every body to every joint above it
+            d, j = radius[k], k
+            while j > 0:
+                reach[j] = max(reach[j], d)
+                d += offset[j]
+                j = model.parents[j]
+        return m_to_mm(reach[world.arm_joint_ids])
+
+    def contacts(self, full_q: np.ndarray) -> list[Contact]:
+        """Every per-configuration contact at Pinocchio configuration ``full_q``, deepest first."""
+        world = self._world
+        pin.computeCollisions(world.robot.model, world.data, self.gm, self.gd, full_q, False)
+        out = []
+        for k, (i, j, kind) in enumerate(self.pairs):
+            result = self.gd.collisionResults[k]
+            if result.isCollision():
+                depth = float(m_to_mm(-result.getContact(0).penetration_depth))
+                out.append(Contact(self.names[i], self.names[j], depth, kind))
+        return sorted(out, key=lambda c: -c.depth_mm)
+
+    def collides(self, full_q: np.ndarray) -> bool:
+        """Whether any per-configuration pair collides (broadphase, stops at the first)."""
+        world = self._world
+        return bool(pin.computeCollisions(world.robot.model, world.data, self.broadphase, full_q, True))
+
+    def collides_batch(self, full_qs: np.ndarray) -> np.ndarray:
+        """(n,) bool for configurations ``full_qs`` (n, nq), in parallel."""
+        world = self._world
+        return np.asarray(pin.computeCollisionsInParallel(
+            world.threads, self.pool(), np.ascontiguousarray(full_qs.T), True), dtype=bool)
+
+
+class CollisionWorld:
+    """The robot and a workcell, ready for collision queries.
+
+    The world follows edits of its workcell (it rebuilds when the workcell's
+    ``revision`` changes). ``attach`` / ``release`` carry an object in the hand.
+
+    Args:
+        robot: the ``RVM1`` (or any robot with the same attributes).
+        workcell: the ``Workcell``; its current poses are used.
+        tolerance_mm: penetration treated as contact, not collision [mm].
+        threads: threads for batched sweeps (default: the CPU count, at most 4).
+    """
+
+    def __init__(self, robot, workcell: Workcell, *, tolerance_mm: float = CONTACT_TOLERANCE_MM,
+                 threads: int | None = None):
+        self.robot = robot
+        self.workcell = workcell
+        self.tolerance_mm = float(tolerance_mm)
+        self.threads = int(threads or min(os.cpu_count() or 1, 4))
+        model = robot.model
+        self.data = model.createData()
+        self.hand_joint = model.getJointId(HAND_JOINT)
+        self.hand_frame = model.getFrameId("hand")
+        self.arm_joint_ids = [model.getJointId(n) for n in robot.joint_names]
+        self._arm_idx = [model.idx_qs[j] for j in self.arm_joint_ids]
+        self._finger_idx = model.idx_qs[model.getJointId(FINGER_JOINT)]
+        self._neutral = pin.neutral(model)
+        self._link_names = {model.frames[g.parentFrame].name for g in robot.collision_model.geometryObjects}
+        self._attached: tuple[str, pin.SE3] | None = None
+        self._layout: _Layout | None = None
+        self._revision = None
+
+    # -------------------------------------------------------------- model
+    def ignored(self, joint_a: int, joint_b: int, link_a: str, link_b: str) -> bool:
+        """Whether a robot-robot pair is never a collision (same or adjacent link, the fingers)."""
+        parents = self.robot.model.parents
+        return (joint_a == joint_b or parents[joint_a] == joint_b or parents[joint_b] == joint_a
+                or {link_a, link_b} == set(FINGERS))
+
+    def configuration(self, q, gripper_mm: float = 0.0) -> np.ndarray:
+        """Pinocchio configuration of arm joints ``q`` [rad] and finger opening [mm]."""
+        return self.robot.configuration(q, gripper_mm)
+
+    def configurations(self, q: np.ndarray, gripper_mm: np.ndarray) -> np.ndarray:
+        """(n, nq) Pinocchio configurations of (n, 5) arm joints and (n,) openings [mm]."""
+        q = np.asarray(q, dtype=float).reshape(-1, 5)
+        out = np.tile(self._neutral, (len(q), 1))
+        out[:, self._arm_idx] = q
+        out[:, self._finger_idx] = mm_to_m(np.asarray(gripper_mm, dtype=float) / 2.0)
+        return out
+
+    def hand_placement(self, q) -> pin.SE3:
+        """Pose of the hand (roll joint) frame at arm joints ``q`` [m]."""
+        pin.forwardKinematics(self.robot.model, self.data, self.configuration(q))
+        return pin.SE3(self.data.oMi[self.hand_joint])
+
+    def layout(self, phase: Phase | None = None) -> _Layout:
+        """The collision model now (or of a sweep phase)."""
+        if phase is not None:
+            return self._build(phase.objects, phase.attached, phase.grip)
+        if self._layout is None or self._revision != self.workcell.revision:
+            if self._attached is not None and self._attached[0] not in self.workcell:
+                self._attached = None
+            name, grip = self._attached or (None, None)
+            self._layout = self._build(self.workcell.objects, name, grip)
+            self._revision = self.workcell.revision
+        return self._layout
+
+    def _build(self, objects, attached, grip) -> _Layout:
+        for obj in objects:
+            if obj.name in self._link_names:
+                raise WorkcellError(obj.name, "name", "is the name of a robot link")
+        return _Layout(self, objects, attached, grip)
+
+    # ----------------------------------------------------------- gripping
+    @property
+    def attached(self) -> str | None:
+        """Name of the object the gripper holds, or None."""
+        return self._attached[0] if self._attached else None
+
+    @property
+    def grip(self) -> pin.SE3 | None:
+        """The held object's pose in the hand (roll joint) frame [m], or None."""
+        return self._attached[1] if self._attached else None
+
+    def attach(self, name: str, q) -> None:
+        """Let the hand carry object ``name`` from arm joints ``q`` [rad] on.
+
+        The object keeps its pose relative to the hand (and so to the tool frame)
+        as it is at ``q``.
+        """
+        obj = self.workcell[name]
+        if self._attached is not None:
+            raise WorkcellError(name, "name", f"the gripper already holds {self._attached[0]}")
+        self._attached = (name, self.hand_placement(q).actInv(obj.placement()))
+        self._layout = None
+
+    def release(self, q) -> WorkcellObject | None:
+        """Let go of the held object at arm joints ``q`` [rad]; it stays where it is.
+
+        The object's current pose in the workcell is updated; returns it (None
+        if nothing was held).
+        """
+        if self._attached is None:
+            return None
+        name = self._attached[0]
+        transform = self.attached_transform(q)
+        self._attached = None
+        self._layout = None
+        if name not in self.workcell:
+            return None
+        moved = self.workcell[name].with_transform(transform)
+        self.workcell.set_pose(name, moved.position, moved.quaternion)
+        return self.workcell[name]
+
+    def attached_transform(self, q) -> np.ndarray | None:
+        """4x4 transform of the held object at arm joints ``q`` (translation [mm]), or None."""
+        if self._attached is None:
+            return None
+        return _homogeneous_mm(self.hand_placement(q) * self._attached[1])
+
+    # ------------------------------------------------------------ queries
+    def check(self, q, gripper_mm: float = 0.0, *, resting: bool = True) -> list[Contact]:
+        """Every contact at arm joints ``q`` [rad] and finger opening [mm], deepest first.
+
+        ``resting=False`` leaves out contacts between things that do not move
+        (objects at rest, the floor, the robot base).
+        """
+        layout = self.layout()
+        full = self.configuration(q, gripper_mm)
+        moving = layout.contacts(full) if layout.collides(full) else []
+        if not resting:
+            return moving
+        return sorted([*moving, *layout.fixed_contacts], key=lambda c: -c.depth_mm)
+
+    def first_collision(self, q, gripper_mm: float = 0.0) -> str | None:
+        """A one-line description of the deepest collision of the robot or the held object, or None.
+
+        Meant for jogging with intersection detection: a move into a pose where
+        this is not None is refused.
+        """
+        layout = self.layout()
+        full = self.configuration(q, gripper_mm)
+        if not layout.collides(full):
+            return None
+        contacts = layout.contacts(full)
+        if not contacts:
+            return None
+        c = contacts[0]
+        return f"{c.a} hits {c.b} ({c.depth_mm:.1f} mm deep)"
+
+    def distance(self, q, gripper_mm: float = 0.0) -> Distance:
+        """The closest pair of the robot or the held object and anything else (negative: penetration)."""
+        layout = self.layout()
+        full = self.configuration(q, gripper_mm)
+        k = pin.computeDistances(self.robot.model, self.data, layout.gm, layout.gd, full)
+        i, j, kind = layout.pairs[k]
+        return Distance(float(m_to_mm(layout.gd.distanceResults[k].min_distance)),
+                        layout.names[i], layout.names[j], kind)
+
+    # -------------------------------------------------------------- sweeps
+    def step_bound(self, q_a, q_b, gripper_a: float, gripper_b: float, layout: _Layout | None = None) -> float:
+        """Upper bound [mm] on how far any point moves from (q_a, gripper_a) to (q_b, gripper_b)."""
+        layout = layout or self.layout()
+        dq = np.abs(np.asarray(q_b, dtype=float) - np.asarray(q_a, dtype=float))
+        return float(dq @ layout.reach + abs(gripper_b - gripper_a) / 2.0)
+
+    def phases(self, q_frames, attached=None) -> list[Phase]:
+        """Phases of a trajectory with the held object per frame given by name.
+
+        ``attached``: None (whatever the world holds now, throughout), or one
+        name-or-None per frame: where it changes the object is gripped (keeping
+        its pose in the hand at that frame) or released where it is.
+        """
+        q_frames = np.asarray(q_frames, dtype=float).reshape(-1, 5)
+        n = len(q_frames)
+        objects = {o.name: o for o in self.workcell.objects}
+        held, grip = self._attached or (None, None)
+        if attached is None:
+            return [Phase(0, n - 1, tuple(objects.values()), held, grip)]
+        if hasattr(attached, "phases"):
+            return list(attached.phases)
+        if len(attached) != n:
+            raise ValueError(f"attached has {len(attached)} entries for {n} frames")
+        out, start = [], 0
+        for k in range(n):
+            if attached[k] == held:
+                continue
+            if k > start:
+                out.append(Phase(start, k - 1, tuple(objects.values()), held, grip))
+            start = k
+            if held is not None:  # release: it rests where the hand left it
+                moved = objects[held].with_transform(_homogeneous_mm(self.hand_placement(q_frames[k]) * grip))
+                objects[held] = moved
+                held, grip = None, None
+            if attached[k] is not None:
+                held = attached[k]
+                if held not in objects:
+                    raise WorkcellError(held, "name", "no such workcell object")
+                grip = self.hand_placement(q_frames[k]).actInv(objects[held].placement())
+        out.append(Phase(start, n - 1, tuple(objects.values()), held, grip))
+        return out
+
+    def sweep(self, q_frames, gripper_frames, attached=None, *,
+              max_step_mm: float = DEFAULT_MAX_STEP_MM) -> SweepHit | None:
+        """The first collision along a trajectory, or None.
+
+        Args:
+            q_frames: (N, 5) arm joints per frame [rad].
+            gripper_frames: (N,) finger opening per frame [mm].
+            attached: None, one held-object name (or None) per frame, or a
+                ``Simulation`` (its phases: what is held and where objects rest).
+            max_step_mm: no point moves more than this between two checks [mm].
+        """
+        for hit in self._sweep(q_frames, gripper_frames, attached, max_step_mm, first=True):
+            return hit
+        return None
+
+    def collisions(self, q_frames, gripper_frames, attached=None, *,
+                   max_step_mm: float = DEFAULT_MAX_STEP_MM) -> list[tuple[int, Contact]]:
+        """Every collision along a trajectory: (frame, contact) where a pair starts to collide.
+
+        A pair colliding over consecutive checks is one collision, reported at
+        the frame it starts in, with the deepest penetration it reaches.
+        """
+        events: list[tuple[int, Contact]] = []
+        running: dict[tuple[str, str], int] = {}  # pair -> index into events
+        last_check = None
+        for hit, check in self._sweep(q_frames, gripper_frames, attached, max_step_mm, first=False,
+                                      with_index=True):
+            if last_check is None or check != last_check + 1:
+                running = {}
+            now = {}
+            for c in hit.contacts:
+                key = (c.a, c.b)
+                if key in running:
+                    k = running[key]
+                    if c.depth_mm > events[k][1].depth_mm:
+                        events[k] = (events[k][0], c)
+                    now[key] = k
+                else:
+                    events.append((hit.frame, c))
+                    now[key] = len(events) - 1
+            running, last_check = now, check
+        return events
+
+    def _sweep(self, q_frames, gripper_frames, attached, max_step_mm: float, *, first: bool,
+               with_index: bool = False):
+        if not max_step_mm > 0:
+            raise ValueError(f"max_step_mm must be positive, got {max_step_mm!r}")
+        q_frames = np.asarray(q_frames, dtype=float).reshape(-1, 5)
+        gripper_frames = np.asarray(gripper_frames, dtype=float).reshape(-1)
+        if len(gripper_frames) != len(q_frames):
+            raise ValueError(f"{len(q_frames)} frames of joints but {len(gripper_frames)} gripper openings")
+        check_index = 0
+        for phase in self.phases(q_frames, attached):
+            layout = self.layout(phase) if attached is not None else self.layout()
+            frame, fraction, qs, gs = self._substeps(q_frames, gripper_frames, phase, layout, max_step_mm)
+            fixed = list(layout.fixed_contacts)
+            for lo in range(0, len(qs), _BATCH):
+                full = self.configurations(qs[lo:lo + _BATCH], gs[lo:lo + _BATCH])
+                hits = layout.collides_batch(full)
+                if fixed and lo == 0:
+                    hits[0] = True
+                for k in np.flatnonzero(hits):
+                    contacts = layout.contacts(full[k])
+                    if fixed and lo == 0 and k == 0:
+                        contacts = sorted([*contacts, *fixed], key=lambda c: -c.depth_mm)
+                    if not contacts:
+                        continue
+                    m = lo + k
+                    hit = SweepHit(int(frame[m]), float(fraction[m]), tuple(contacts), qs[m].copy(), float(gs[m]))
+                    yield (hit, check_index + m) if with_index else hit
+                    if first:
+                        return
+            check_index += len(qs)
+
+    def _substeps(self, q_frames, gripper_frames, phase: Phase, layout: _Layout, max_step_mm: float):
+        """Check points of a phase: (frame, fraction, q (n, 5), opening (n,))."""
+        first = max(phase.start, 1)
+        a = np.arange(first, phase.stop + 1)
+        dq = np.abs(q_frames[a] - q_frames[a - 1])
+        bound = dq @ layout.reach + np.abs(gripper_frames[a] - gripper_frames[a - 1]) / 2.0
+        steps = np.maximum(1, np.ceil(bound / max_step_mm - 1e-9)).astype(np.int64)
+        frame = np.repeat(a, steps)
+        offset = np.arange(len(frame)) - np.repeat(np.cumsum(steps) - steps, steps)
+        fraction = (offset + 1) / np.repeat(steps, steps)
+        qs = q_frames[frame - 1] + fraction[:, None] * (q_frames[frame] - q_frames[frame - 1])
+        gs = gripper_frames[frame - 1] + fraction * (gripper_frames[frame] - gripper_frames[frame - 1])
+        if phase.start == 0:
+            frame = np.concatenate([[0], frame])
+            fraction = np.concatenate([[1.0], fraction])
+            qs = np.vstack([q_frames[:1], qs])
+            gs = np.concatenate([gripper_frames[:1], gs])
+        return frame, fraction, qs, gs
+
+
+def _homogeneous_mm(placement: pin.SE3) -> np.ndarray:
+    out = placement.homogeneous.copy()
+    out[:3, 3] = m_to_mm(out[:3, 3])
+    return out

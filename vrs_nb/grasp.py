@@ -1,0 +1,161 @@
+"""Gripping by contact: close the fingers until both pads touch an object (thesis §4.2.2.2).
+
+"The gripper will close around the object using intersection detection
+between the object and both fingers of the gripper." Here each finger's
+contact is found by bisection on the opening with Coal's signed distance
+between the finger and the object: a finger stops when its pad is
+``SQUEEZE_MM`` (0.05 mm) into the object, so a 20 mm block reads
+20 - 2 x 0.05 = 19.9 mm, the reading the thesis's points.pts shows for a
+closed gripper on a block.
+
+The two fingers of the RV-M1 close together, symmetrically about the tool
+point. If the object is not centred between them, the finger that touches
+first pushes it across until the other touches too: the object ends centred,
+shifted along the closing direction by ``shift_mm``, and the opening is the
+mean of the two fingers' contact openings (its width less the squeeze).
+An object only one finger can reach is not gripped (the other finger closes
+past it; a collision check reports what the first finger does to it).
+Closing on nothing closes fully (0 mm).
+
+Only the fingers' collision boxes take part (the red pads of the URDF are
+their inner faces). Objects are tested where they rest, the held one excepted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .collision import FINGERS, CollisionWorld
+from .units import m_to_mm, mm_to_m
+
+SQUEEZE_MM = 0.05  # [mm] how far each pad presses into the object when the fingers stop
+_SCAN_MM = 2.0  # [mm] coarse scan of the opening; a finger is 9 mm thick, so no object is stepped over
+_RESOLUTION_MM = 1e-4  # [mm] bisection stops at this opening interval
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """What closing the gripper does.
+
+    Attributes:
+        opening_mm: where the fingers stop [mm] (the gripper's closed value on nothing).
+        object: the gripped object's name, or None.
+        width_mm: the opening at which both pads just touch it (``opening_mm + 2 SQUEEZE_MM``).
+        shift_mm: how far the closing fingers push the object along ``direction`` to centre it [mm].
+        direction: the closing direction (the hand's x axis) in the station frame (3,).
+    """
+
+    opening_mm: float
+    object: str | None
+    width_mm: float
+    shift_mm: float
+    direction: np.ndarray
+
+
+def grasp(world: CollisionWorld, q, max_opening_mm: float | None = None) -> Grasp:
+    """Close the gripper from ``max_opening_mm`` (default: fully open) at arm joints ``q`` [rad].
+
+    Returns the ``Grasp``: the object touched by both fingers at the largest
+    opening, where the fingers stop, and how the object is centred.
+    """
+    robot = world.robot
+    closed, fully_open = robot.gripper_range
+    top = fully_open if max_opening_mm is None else float(max_opening_mm)
+    fingers = _Fingers(world, q)
+    best: Grasp | None = None
+    for obj in _candidates(world, fingers, top):
+        shape, placement = obj.geometry(), coal.Transform3s(obj.placement())
+        left = fingers.contact_opening(0, shape, placement, top, closed)
+        right = fingers.contact_opening(1, shape, placement, top, closed) if left is not None else None
+        if left is None or right is None:
+            continue
+        opening = (left + right) / 2.0
+        if best is None or opening > best.opening_mm:
+            best = Grasp(opening, obj.name, opening + 2 * SQUEEZE_MM, (right - left) / 4.0, fingers.direction)
+    if best is None:
+        return Grasp(closed, None, closed, 0.0, fingers.direction)
+    return best
+
+
+def close_until_contact(world: CollisionWorld, q, max_opening: float | None = None) -> tuple[float, str | None]:
+    """(opening [mm], gripped object's name or None) when the gripper closes at ``q`` [rad]."""
+    g = grasp(world, q, max_opening)
+    return g.opening_mm, g.object
+
+
+class _Fingers:
+    """The two finger boxes at an arm pose, slid to any opening along the closing direction."""
+
+    def __init__(self, world: CollisionWorld, q):
+        robot = world.robot
+        data = robot.model.createData()
+        geometry = robot.collision_model
+        geometry_data = pin.GeometryData(geometry)
+        pin.updateGeometryPlacements(robot.model, data, geometry, geometry_data, robot.configuration(q, 0.0))
+        by_link = {robot.model.frames[g.parentFrame].name: k for k, g in enumerate(geometry.geometryObjects)}
+        self.shapes = [geometry.geometryObjects[by_link[name]].geometry for name in FINGERS]
+        self.closed = [pin.SE3(geometry_data.oMg[by_link[name]]) for name in FINGERS]  # at opening 0
+        hand = data.oMi[world.hand_joint]
+        self.direction = np.array(hand.rotation[:, 0])  # finger_left slides along +x, finger_right along -x
+        self._sign = (1.0, -1.0)
+
+    def placement(self, finger: int, opening_mm: float) -> coal.Transform3s:
+        shifted = pin.SE3(self.closed[finger])
+        shifted.translation = shifted.translation + self._sign[finger] * mm_to_m(opening_mm / 2.0) * self.direction
+        return coal.Transform3s(shifted)
+
+    def presses(self, finger: int, opening_mm: float, shape, placement) -> bool:
+        """Whether the finger's pad is at least ``SQUEEZE_MM`` into the object at this opening."""
+        distance = coal.distance(self.shapes[finger], self.placement(finger, opening_mm), shape, placement,
+                                 coal.DistanceRequest(), coal.DistanceResult())
+        return m_to_mm(distance) <= -SQUEEZE_MM
+
+    def contact_opening(self, finger: int, shape, placement, top: float, closed: float) -> float | None:
+        """Largest opening in [closed, top] at which the finger presses the object, None if none."""
+        if self.presses(finger, top, shape, placement):
+            return top
+        free = top
+        for opening in np.arange(top - _SCAN_MM, closed - _SCAN_MM, -_SCAN_MM):
+            opening = max(float(opening), closed)
+            if self.presses(finger, opening, shape, placement):
+                pressed = opening
+                break
+            free = opening
+        else:
+            return None
+        while free - pressed > _RESOLUTION_MM:
+            middle = (free + pressed) / 2.0
+            if self.presses(finger, middle, shape, placement):
+                pressed = middle
+            else:
+                free = middle
+        return pressed
+
+    def bounds(self, top: float) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box [mm] around everything the fingers sweep closing from ``top``."""
+        corners = []
+        for finger, shape in enumerate(self.shapes):
+            half = np.array([shape.halfSide[0], shape.halfSide[1], shape.halfSide[2]]) if hasattr(shape, "halfSide") \
+                else np.full(3, shape.aabb_radius)
+            for opening in (0.0, top):
+                t = self.placement(finger, opening)
+                rotation, centre = np.asarray(t.getRotation()), np.asarray(t.getTranslation())
+                extent = np.abs(rotation) @ half
+                corners += [centre - extent, centre + extent]
+        corners = m_to_mm(np.array(corners))
+        return corners.min(axis=0), corners.max(axis=0)
+
+
+def _candidates(world: CollisionWorld, fingers: _Fingers, top: float):
+    """Resting objects whose bounding boxes meet the space the fingers sweep."""
+    lo, hi = fingers.bounds(top)
+    for obj in world.workcell.objects:
+        if obj.name == world.attached:
+            continue
+        o_lo, o_hi = obj.bounds()
+        if np.all(o_lo <= hi) and np.all(lo <= o_hi):
+            yield obj

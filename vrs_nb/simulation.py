@@ -1,0 +1,155 @@
+"""Running a planned path on a workcell: gripping, carrying, releasing, and every collision.
+
+``simulate(workcell, robot, trajectory)`` walks the trajectory's frames:
+
+* **Gripping.** Wherever the planned opening decreases and nothing is held,
+  the fingers are closed by contact at that frame's pose (``grasp.grasp``,
+  from the previous frame's opening). The object is gripped at the first frame
+  whose planned opening is at most its width (the pads touch it): it is pushed
+  to the centre between the fingers and from then on rides with the hand.
+* **Planned against contact opening.** A points.pts written by the thesis's
+  VRS holds the opening it measured by contact (19.9 mm on a 20 mm block),
+  a hand-written one may hold 0 (close fully). Either way the fingers stop at
+  the contact opening: while an object is held the simulated opening is
+  ``max(planned, contact)``. A planned opening a little above the contact one
+  (up to the object's width) still grips, with the pads just touching.
+* **Releasing.** The object is let go at the first frame where the planned
+  opening increases past the object's width (the pads leave it); it stays
+  where it is. Objects are not dropped: one let go in the air hangs there
+  (the sweep does not report it; ``final_workcell`` shows it).
+* **Collisions** are then found by a sweep of the whole path with those
+  openings, objects and grips (``CollisionWorld.collisions``).
+
+The workcell given is not changed: the simulation works on a copy, and
+``final_workcell`` is a workcell with every object where it ended (its
+initial layout = that end state).
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .collision import DEFAULT_MAX_STEP_MM, CollisionWorld, Contact, Phase, _homogeneous_mm
+from .grasp import Grasp, grasp
+from .workcell import Workcell
+
+
+@dataclass
+class Simulation:
+    """A trajectory played on a workcell.
+
+    Attributes:
+        trajectory: what was played (``.q`` (N, 5) [rad], ``.gripper`` (N,) [mm]).
+        gripper: (N,) simulated finger opening [mm] (held open by a gripped object).
+        attached: per frame, the held object's name or None.
+        phases: stretches of frames with nothing gripped or released (``collision.Phase``).
+        grasps: (frame, ``Grasp``) where an object was gripped.
+        releases: (frame, name) where an object was let go.
+        collisions: (frame, ``Contact``) where a pair starts colliding.
+        final_workcell: the workcell with every object where it ended.
+    """
+
+    trajectory: object
+    gripper: np.ndarray
+    attached: list
+    phases: list[Phase]
+    grasps: list[tuple[int, Grasp]]
+    releases: list[tuple[int, str]]
+    collisions: list[tuple[int, Contact]]
+    final_workcell: Workcell
+    _world: CollisionWorld = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.gripper)
+
+    def phase(self, frame: int) -> Phase:
+        """The phase frame ``frame`` belongs to."""
+        if not 0 <= frame < len(self):
+            raise IndexError(f"frame {frame} outside 0..{len(self) - 1}")
+        return self.phases[bisect.bisect_right([p.start for p in self.phases], frame) - 1]
+
+    def object_transforms(self, frame: int) -> dict[str, np.ndarray]:
+        """Every object's 4x4 transform (translation [mm]) at ``frame``."""
+        phase = self.phase(frame)
+        out = {o.name: o.transform for o in phase.objects}
+        if phase.attached is not None:
+            hand = self._world.hand_placement(self.trajectory.q[frame])
+            out[phase.attached] = _homogeneous_mm(hand * phase.grip)
+        return out
+
+    @property
+    def ok(self) -> bool:
+        """True if nothing collides anywhere along the path."""
+        return not self.collisions
+
+
+def simulate(world_or_workcell, robot, trajectory, *, max_step_mm: float = DEFAULT_MAX_STEP_MM) -> Simulation:
+    """Play ``trajectory`` on a workcell (or a ``CollisionWorld``'s workcell), gripping by contact.
+
+    Args:
+        world_or_workcell: a ``Workcell`` or a ``CollisionWorld`` (its workcell is used;
+            objects start at their current poses, nothing held).
+        robot: the ``RVM1``.
+        trajectory: anything with ``.q`` (N, 5) [rad] and ``.gripper`` (N,) [mm]
+            (a ``planner.Trajectory``).
+        max_step_mm: the sweep's bound on motion between checks [mm].
+    """
+    source = world_or_workcell.workcell if isinstance(world_or_workcell, CollisionWorld) else world_or_workcell
+    workcell = source.copy()
+    world = CollisionWorld(robot, workcell)
+    q = np.asarray(trajectory.q, dtype=float).reshape(-1, 5)
+    planned = np.asarray(trajectory.gripper, dtype=float).reshape(-1)
+    if len(planned) != len(q):
+        raise ValueError(f"trajectory has {len(q)} frames of joints but {len(planned)} gripper openings")
+    n = len(q)
+    opening = planned.copy()
+    attached: list = [None] * n
+    phases: list[Phase] = []
+    grasps: list[tuple[int, Grasp]] = []
+    releases: list[tuple[int, str]] = []
+    start = 0
+    held: Grasp | None = None
+    closing: dict[bytes, Grasp] = {}  # contact found at an arm pose while closing there
+    previous = robot.gripper_range[1]  # frame 0 closes from fully open
+    for k in range(n):
+        event = False
+        if held is None and planned[k] < previous:
+            key = q[k].tobytes()
+            if key not in closing:
+                closing[key] = grasp(world, q[k], previous)
+            found = closing[key]
+            if found.object is not None and planned[k] <= found.width_mm:
+                if k > start:
+                    phases.append(Phase(start, k - 1, tuple(workcell.objects), world.attached, world.grip))
+                obj = workcell[found.object]
+                centred = np.array(obj.position) + found.shift_mm * found.direction
+                workcell.set_pose(obj.name, centred, obj.quaternion)
+                world.attach(obj.name, q[k])
+                grasps.append((k, found))
+                held, event, closing = found, True, {}
+        elif held is not None and planned[k] > previous and planned[k] > held.width_mm:
+            if k > start:
+                phases.append(Phase(start, k - 1, tuple(workcell.objects), world.attached, world.grip))
+            releases.append((k, world.attached))
+            world.release(q[k])
+            held, event, closing = None, True, {}
+        if event:
+            start = k
+        if held is not None:
+            opening[k] = max(planned[k], held.opening_mm)
+            attached[k] = world.attached
+        previous = planned[k]
+    phases.append(Phase(start, n - 1, tuple(workcell.objects), world.attached, world.grip))
+
+    final = workcell.copy()
+    if world.attached is not None:
+        end = workcell[world.attached].with_transform(world.attached_transform(q[-1]))
+        final.set_pose(end.name, end.position, end.quaternion)
+    final.set_initial()
+    sim = Simulation(trajectory=trajectory, gripper=opening, attached=attached, phases=phases, grasps=grasps,
+                     releases=releases, collisions=[], final_workcell=final, _world=world)
+    sim.collisions = world.collisions(q, opening, sim, max_step_mm=max_step_mm)
+    return sim
