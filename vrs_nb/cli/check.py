@@ -1,0 +1,49 @@
+"""``vrs check WORKCELL_DIR POINTS.pts``: does a path collide with anything?
+
+Plans the points (30 fps), plays them on the workcell, gripping by contact
+where the gripper closes on an object, and sweeps every frame and the motion
+between frames. Prints ``no collisions`` (exit 0) or one line per collision:
+the frame, both names, the kind and the penetration depth (exit 1). Errors in
+the files exit 2 (``vrs`` maps them).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from . import number
+
+
+def register(sub) -> None:
+    check = sub.add_parser("check", help="simulate POINTS on the workcell in WORKCELL_DIR and report collisions")
+    check.add_argument("workcell", metavar="WORKCELL_DIR", help="workcell folder (workcell.obj, lights.lts)")
+    check.add_argument("points", metavar="POINTS", help="points file (points.pts layout)")
+    check.add_argument("--max-step", type=_positive, default=2.0, metavar="MM",
+                       help="largest motion of any point between two checks [mm] (default 2)")
+    check.set_defaults(func=_check)
+
+
+def _positive(text: str) -> float:
+    value = number(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be positive: {text!r}")
+    return value
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .. import RVM1
+    from ..formats.points import read_points
+    from ..planner import plan
+    from ..simulation import simulate
+    from ..workcell import Workcell
+
+    robot = RVM1()
+    workcell = Workcell.load(args.workcell)
+    points = read_points(args.points, robot)
+    sim = simulate(workcell, robot, plan(points, robot), max_step_mm=args.max_step)
+    if not sim.collisions:
+        print("no collisions")
+        return 0
+    for frame, contact in sim.collisions:
+        print(f"frame {frame}: {contact.a} - {contact.b} ({contact.kind}) {contact.depth_mm:.3f} mm")
+    return 1
