@@ -1,0 +1,59 @@
+"""``vrs run WORKCELL_DIR``: build a task program headless, the task subsystem end to end."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..exceptions import FileFormatError, WorkcellError
+
+
+def register(sub) -> None:
+    run = sub.add_parser("run", help="compile, simulate and sweep a workcell's task file; write the results")
+    run.add_argument("workcell", type=Path, help="workcell folder (workcell.obj, lights.lts, *.task)")
+    run.add_argument("--task", type=Path, help="task file (default: the folder's only *.task file)")
+    run.add_argument("--out", type=Path, default=Path("."),
+                     help="folder for points.pts, final.obj and trajectory.csv (default: the current one)")
+    run.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .. import RVM1
+    from ..formats.points import write_points
+    from ..formats.taskfile import read_tasks
+    from ..formats.trajectory_csv import write_trajectory_csv
+    from ..formats.workcell_obj import write_workcell_obj
+    from ..task_run import run_tasks
+    from ..workcell import Workcell
+
+    folder: Path = args.workcell
+    try:
+        workcell = Workcell.load(folder)
+    except WorkcellError as exc:  # a bad layout is a bad input file
+        raise FileFormatError(folder / "workcell.obj", None, str(exc)) from None
+    task_file = args.task or _only_task_file(folder)
+    tasks = read_tasks(task_file)
+    run = run_tasks(RVM1(), workcell, tasks)
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_points(args.out / "points.pts", run.points)
+    write_workcell_obj(args.out / "final.obj", run.simulation.final_workcell.objects)
+    write_trajectory_csv(args.out / "trajectory.csv", run.trajectory)
+    print(f"tasks: {len(tasks)} from {task_file}")
+    print(f"control points: {len(run.points)}")
+    print(f"frames: {len(run.trajectory)}")
+    print(f"cycle time: {run.trajectory.cycle_time:.3f} s")
+    report = run.collision_report()
+    print("collisions: none" if not report else f"collisions: {len(report)}")
+    for line in report:
+        print(f"  {line}")
+    print(f"wrote {args.out / 'points.pts'}, {args.out / 'final.obj'}, {args.out / 'trajectory.csv'}")
+    return 0 if not report else 1
+
+
+def _only_task_file(folder: Path) -> Path:
+    found = sorted(folder.glob("*.task"))
+    if len(found) != 1:
+        what = "no *.task file" if not found else f"{len(found)} task files ({', '.join(p.name for p in found)})"
+        raise FileFormatError(folder, None, f"{what}: name one with --task")
+    return found[0]
