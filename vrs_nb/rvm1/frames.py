@@ -3,9 +3,8 @@
 VRS poses are in the workcell frame (the thesis's stationary frame: floor of
 the station, Z up the waist axis). The RV-M1 controller reads and reports
 ``PD``/``WH`` poses in its own frame; ``ControllerFrame`` is the rigid
-transform between the two (an offset and a turn about Z), identity by
-default, which reproduces the thesis's rvm1.bas. Poses are converted through
-their full rotation, so pitch and roll stay right under any offset.
+transform between the two — a height offset and a turn about the waist
+axis — identity by default, which reproduces the thesis's rvm1.bas.
 
 The controller computes the tool point from its tool length ``TL`` (hand
 flange to tool point). For its poses to match the simulation, TL must equal
@@ -22,51 +21,50 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kinematics import ClosedFormIK
-from ..pose import Pose, pose_from_transform, transform_from_pose
+from ..pose import Pose
 from ..units import deg_to_rad, m_to_mm
-
-ON_AXIS_HEADING = math.pi / 2  # [rad] heading assumed for a pose on the Z axis (the arm along +Y)
 
 
 @dataclass(frozen=True)
 class ControllerFrame:
     """The controller's frame seen from the workcell frame.
 
+    Both frames share the waist axis as their Z axis: a 5-axis arm's hand
+    always lies in the vertical plane through that axis, and pitch and roll
+    are measured in that plane, so a frame whose Z axis were elsewhere could
+    not even express the arm's poses. What may differ is the height of the
+    origin and the direction of the X axis.
+
     Attributes:
-        x, y, z: the controller frame's origin in the workcell [mm].
-        yaw: the turn of its axes about the workcell Z axis [deg].
+        z: height of the controller frame's origin in the workcell [mm].
+        yaw: turn of its X axis from the workcell's, about Z [deg].
     """
 
-    x: float = 0.0
-    y: float = 0.0
     z: float = 0.0
     yaw: float = 0.0
 
     @property
     def is_identity(self) -> bool:
-        return self.x == self.y == self.z == self.yaw == 0.0
-
-    def _rotation(self) -> np.ndarray:
-        c, s = math.cos(deg_to_rad(self.yaw)), math.sin(deg_to_rad(self.yaw))
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return self.z == 0.0 and self.yaw == 0.0
 
     def to_controller(self, pose: Pose) -> Pose:
-        """A workcell pose [mm, deg] in the controller's frame."""
+        """A workcell pose [mm, deg] in the controller's frame (pitch and roll are unchanged)."""
         if self.is_identity:
             return pose
-        rotation, position = transform_from_pose(pose, ON_AXIS_HEADING)
-        turn = self._rotation().T
-        moved = turn @ (np.asarray(position) - (self.x, self.y, self.z))
-        return pose_from_transform(turn @ np.asarray(rotation), moved, ON_AXIS_HEADING - deg_to_rad(self.yaw))
+        x, y = _turn(pose.x, pose.y, -self.yaw)
+        return Pose(x, y, pose.z - self.z, pose.pitch, pose.roll)
 
     def to_workcell(self, pose: Pose) -> Pose:
         """A controller pose [mm, deg] in the workcell frame."""
         if self.is_identity:
             return pose
-        rotation, position = transform_from_pose(pose, ON_AXIS_HEADING - deg_to_rad(self.yaw))
-        turn = self._rotation()
-        moved = turn @ np.asarray(position) + (self.x, self.y, self.z)
-        return pose_from_transform(turn @ np.asarray(rotation), moved, ON_AXIS_HEADING)
+        x, y = _turn(pose.x, pose.y, self.yaw)
+        return Pose(x, y, pose.z + self.z, pose.pitch, pose.roll)
+
+
+def _turn(x: float, y: float, angle_deg: float) -> tuple[float, float]:
+    c, s = math.cos(deg_to_rad(angle_deg)), math.sin(deg_to_rad(angle_deg))
+    return c * x - s * y, s * x + c * y
 
 
 def flange_offset_mm(robot) -> float:
