@@ -189,7 +189,8 @@ class _State:
         x, y, _ = obj.position
         tool_z = self.robot.fk(self.q).z
         carried_below = tool_z - obj.bottom  # the object hangs this far below the tool point
-        travel = self.travel_height(carrying=name, below_tool=carried_below)
+        travel = max(self.travel_height(carrying=name, below_tool=carried_below),
+                     target.bottom + carried_below + self.clearance_mm)
         self.move_over(x, y, travel, self.current_roll(), f"lift {name}", straight=True)
         tx, ty, _ = target.position
         self.move_over(tx, ty, travel, self.current_roll(), f"carry {name} over its target")
