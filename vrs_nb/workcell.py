@@ -100,9 +100,9 @@ def quaternion_about_z(rz_deg: float) -> tuple[float, float, float, float]:
 
 @functools.lru_cache(maxsize=64)
 def _mesh(path: str, scale: tuple[float, float, float], mtime: float):
-    """(convex hull geometry [m], vertices [mm]) of a mesh file scaled by ``scale``."""
+    """(convex hull geometry [m], vertices [mm]) of a mesh file in mm, scaled by ``scale``."""
     del mtime  # part of the cache key only: an edited file is loaded again
-    bvh = coal.MeshLoader().load(path, np.array(scale))
+    bvh = coal.MeshLoader().load(path, mm_to_m(np.array(scale)))
     vertices = m_to_mm(np.array(bvh.vertices(), dtype=float))
     bvh.buildConvexHull(True, "Qt")
     return bvh.convex, vertices

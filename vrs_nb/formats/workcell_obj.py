@@ -77,8 +77,9 @@ def read_workcell_obj_lines(path) -> tuple[list[WorkcellObject], dict[str, int]]
             section_line[section] = number
             expect_header = True
             continue
-        if section is None:
-            raise FileFormatError(path, number, "expected a section keyword (" + ", ".join(COLUMNS) + ")")
+        if section is None or (len(fields) == 1 and fields[0].isalpha()):
+            raise FileFormatError(path, number, f"{fields[0]!r}: expected a section keyword ("
+                                  + ", ".join(COLUMNS) + ")")
         columns = ("#", "NAME", *COLUMNS[section])
         if expect_header:
             wanted = columns[:-1] if section == "SHAPE" else columns
