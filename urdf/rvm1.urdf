@@ -99,9 +99,9 @@
     <limit lower="0" upper="0.015" velocity="0.030" effort="10"/>
   </joint>
   <link name="finger_left">
-    <visual><origin xyz="0.0045 0 -0.0705"/><geometry><box size="0.009 0.020 0.071"/></geometry><material name="dark"/></visual>
+    <visual><origin xyz="0.0045 0 -0.0715"/><geometry><box size="0.009 0.020 0.071"/></geometry><material name="dark"/></visual>
     <visual><origin xyz="0.0005 0 -0.095"/><geometry><box size="0.001 0.020 0.024"/></geometry><material name="pad"/></visual>
-    <collision><origin xyz="0.0045 0 -0.0705"/><geometry><box size="0.009 0.020 0.071"/></geometry></collision>
+    <collision><origin xyz="0.0045 0 -0.0715"/><geometry><box size="0.009 0.020 0.071"/></geometry></collision>
     <inertial><origin xyz="0.005 0 -0.07"/><mass value="0.05"/><inertia ixx="0.00002" ixy="0" ixz="0" iyy="0.00002" iyz="0" izz="0.00001"/></inertial>
   </link>
   <joint name="finger_right" type="prismatic">
@@ -111,9 +111,9 @@
     <mimic joint="finger_left" multiplier="1" offset="0"/>
   </joint>
   <link name="finger_right">
-    <visual><origin xyz="-0.0045 0 -0.0705"/><geometry><box size="0.009 0.020 0.071"/></geometry><material name="dark"/></visual>
+    <visual><origin xyz="-0.0045 0 -0.0715"/><geometry><box size="0.009 0.020 0.071"/></geometry><material name="dark"/></visual>
     <visual><origin xyz="-0.0005 0 -0.095"/><geometry><box size="0.001 0.020 0.024"/></geometry><material name="pad"/></visual>
-    <collision><origin xyz="-0.0045 0 -0.0705"/><geometry><box size="0.009 0.020 0.071"/></geometry></collision>
+    <collision><origin xyz="-0.0045 0 -0.0715"/><geometry><box size="0.009 0.020 0.071"/></geometry></collision>
     <inertial><origin xyz="-0.005 0 -0.07"/><mass value="0.05"/><inertia ixx="0.00002" ixy="0" ixz="0" iyy="0.00002" iyz="0" izz="0.00001"/></inertial>
   </link>
 

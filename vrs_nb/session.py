@@ -1,0 +1,292 @@
+"""The session: the one object holding what a VRS user edits, with change events.
+
+Robot joints and gripper (through a ``Jogger``), the workcell, the program (a
+``TaskList`` of tasks and hand-taught control points, the START/END button's
+list), the computed run (trajectory + simulation) and the current movie
+frame. Every button of every panel is one method here, so a notebook can
+script exactly what a click does and a test can check it. Views (the 3D
+scene, the panels) observe the traits and never reach into each other.
+
+Traits (observe with ``session.observe(callback, names=[...])``):
+``q`` (tuple of 5 joints [rad]), ``gripper`` [mm], ``held`` (name or None),
+``selected`` (picked object or None), ``message`` (the last jog's stop reason
+or a task error, the thesis's status line), ``intersection_detection`` (the
+``-i`` option, on by default), ``run`` (the computed ``TaskRun`` or None),
+``frame`` (current movie frame), ``revision`` (bumped on every edit of the
+workcell or the program).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import traitlets
+
+from .collision import CollisionWorld
+from .controlpoints import ControlPoint
+from .exceptions import TaskError
+from .formats.points import read_points, write_points
+from .formats.taskfile import read_tasks, write_tasks
+from .grasp import close_until_contact
+from .jog import JogResult, Jogger
+from .robot import RVM1
+from .task import TaskList, TaughtPoint
+from .task_run import TaskRun, run_tasks
+from .workcell import Workcell
+
+
+class Session(traitlets.HasTraits):
+    """A VRS session on one workcell."""
+
+    q = traitlets.Tuple()
+    gripper = traitlets.Float(0.0)
+    held = traitlets.Unicode(None, allow_none=True)
+    selected = traitlets.Unicode(None, allow_none=True)
+    message = traitlets.Unicode("")
+    intersection_detection = traitlets.Bool(True)
+    run = traitlets.Any(None)
+    frame = traitlets.Int(0)
+    revision = traitlets.Int(0)
+
+    def __init__(self, workcell: Workcell | None = None, robot: RVM1 | None = None):
+        super().__init__()
+        self.robot = robot or RVM1()
+        self.workcell = workcell if workcell is not None else Workcell()
+        self.world = CollisionWorld(self.robot, self.workcell)
+        self.jogger = Jogger(self.robot)
+        self.tasks = TaskList()
+        self._wire_intersection_detection()
+        self._sync()
+
+    @classmethod
+    def open(cls, folder: str | Path, robot: RVM1 | None = None) -> "Session":
+        """A session on a workcell folder (the thesis's ``-d``): its objects, lights, and its
+        ``points.pts`` or (if none) its only ``*.task`` file as the program."""
+        folder = Path(folder)
+        session = cls(Workcell.load(folder), robot)
+        if (folder / "points.pts").is_file():
+            session.read_points(folder / "points.pts")
+        else:
+            task_files = sorted(folder.glob("*.task"))
+            if len(task_files) == 1:
+                session.read_tasks(task_files[0])
+        return session
+
+    # ------------------------------------------------------------ path subsystem: jogging
+    def turn(self, joint: str | int, step_deg: float, steps: int = 1) -> JogResult:
+        """Turn one joint by ``step_deg`` [deg] (the rotation buttons: ±1, fine ±0.01)."""
+        return self._jogged(self.jogger.turn(joint, step_deg, steps))
+
+    def translate(self, axis: str, step_mm: float, steps: int = 1) -> JogResult:
+        """Move the gripper along X, Y or Z by ``step_mm`` [mm] (±1, fine ±0.1)."""
+        return self._jogged(self.jogger.translate(axis, step_mm, steps))
+
+    def change_pitch(self, step_deg: float, steps: int = 1) -> JogResult:
+        return self._jogged(self.jogger.change_pitch(step_deg, steps))
+
+    def change_roll(self, step_deg: float, steps: int = 1) -> JogResult:
+        return self._jogged(self.jogger.change_roll(step_deg, steps))
+
+    def go_home(self) -> JogResult:
+        return self._jogged(self.jogger.go_home())
+
+    def go_origin(self) -> JogResult:
+        return self._jogged(self.jogger.go_origin())
+
+    def open_gripper(self) -> JogResult:
+        """Open the fingers fully; a held object is let go where it is."""
+        if self.world.attached is not None:
+            self.world.release(self.jogger.q)
+        return self._jogged(self.jogger.open_gripper())
+
+    def close_gripper(self) -> JogResult:
+        """Close until both fingers touch an object (it is then carried) or fully."""
+        if self.world.attached is not None:
+            return self._jogged(JogResult(False, 0, f"the gripper already holds {self.world.attached}"))
+        opening, name = close_until_contact(self.world, self.jogger.q, self.jogger.gripper)
+        if name is not None:  # attached first: its contact with the fingers is then no collision
+            self.world.attach(name, self.jogger.q)
+        result = self.jogger.set_gripper(opening)
+        if name is not None and not result.moved:
+            self.world.release(self.jogger.q)
+        return self._jogged(result)
+
+    @property
+    def pose(self):
+        """Tool pose [mm, deg] now."""
+        return self.jogger.pose
+
+    def info_line(self) -> str:
+        """The thesis's information line (with the held object, if any)."""
+        line = self.jogger.info_line()
+        if self.held:
+            obj = self.current_object(self.held)
+            x, y, z = obj.position
+            line += f" | holding {self.held} at x {x:.1f} y {y:.1f} z {z:.1f} mm, rz {obj.rz:.1f} deg"
+        return line
+
+    # ------------------------------------------------------------ path subsystem: the program
+    def record_point(self, vel: float = 9.0, acc: float = 1.0, stop: bool = True,
+                     straight: bool = False) -> ControlPoint:
+        """The START/END button: append the current pose as a control point."""
+        point = self.jogger.control_point(vel, acc, stop, straight)
+        self.tasks.add_point(point)
+        self._edited()
+        return point
+
+    def delete_task(self, index: int) -> None:
+        """Delete one task or control point of the program."""
+        self.tasks.remove(index)
+        self._edited()
+
+    def move_task(self, from_index: int, to_index: int) -> None:
+        self.tasks.move(from_index, to_index)
+        self._edited()
+
+    def clear_program(self) -> None:
+        """The DELETE POINTS button: forget every control point and task."""
+        self.tasks.clear()
+        self._edited()
+
+    # ------------------------------------------------------------ task subsystem
+    def put_at(self, obj: str, x: float, y: float, z: float, rz: float = 0.0) -> None:
+        """PUT obj AT (x, y, z) [mm] (z: bottom face) turned rz [deg]."""
+        self.workcell[obj]  # an unknown name fails here, before the program changes
+        self.tasks.put(obj).at(x, y, z, rz)
+        self._edited()
+
+    def put_on(self, obj: str, other: str) -> None:
+        self.workcell[obj], self.workcell[other]
+        self.tasks.put(obj).on(other)
+        self._edited()
+
+    def grasp(self, obj: str) -> None:
+        self.workcell[obj]
+        self.tasks.grasp(obj)
+        self._edited()
+
+    def home(self) -> None:
+        """Append HOME to the program."""
+        self.tasks.home()
+        self._edited()
+
+    # ------------------------------------------------------------ compute and movie
+    def compute(self) -> TaskRun | None:
+        """The COMPUTE button: objects back to their initial poses, the program compiled,
+        planned at 30 fps, simulated and swept. A task that cannot be done leaves the
+        previous run in place and puts the reason in ``message``."""
+        self.reset_objects()
+        try:
+            run = run_tasks(self.robot, self.workcell, self.tasks)
+        except TaskError as exc:
+            self.message = str(exc)
+            return None
+        self.run = run
+        report = run.collision_report()
+        self.message = "no collisions" if not report else report[0]
+        self.set_frame(0)
+        return run
+
+    def set_frame(self, frame: int) -> None:
+        """Show movie frame ``frame`` (clamped to the trajectory)."""
+        if self.run is None:
+            raise ValueError("no computed path: compute() first")
+        self.frame = int(min(max(frame, 0), len(self.run.trajectory) - 1))
+
+    def frame_state(self, frame: int | None = None):
+        """(q [rad], gripper [mm], {object: 4x4 transform [mm]}) at a movie frame."""
+        k = self.frame if frame is None else frame
+        sim = self.run.simulation
+        return self.run.trajectory.q[k], float(sim.gripper[k]), sim.object_transforms(k)
+
+    # ------------------------------------------------------------ workcell subsystem
+    def select(self, name: str | None) -> None:
+        """Pick a workcell object (None: nothing)."""
+        if name is not None:
+            self.workcell[name]
+        self.selected = name
+
+    def reset_objects(self) -> None:
+        """The RESET OBJECTS button (a held object is let go first)."""
+        if self.world.attached is not None:
+            self.world.release(self.jogger.q)
+        self.workcell.reset()
+        self._sync()
+
+    def move_object(self, name: str, position) -> None:
+        self.workcell.move(name, position)
+        self._edited()
+
+    def rotate_object(self, name: str, rz_deg: float) -> None:
+        self.workcell.rotate(name, rz_deg)
+        self._edited()
+
+    def set_color(self, name: str, rgb) -> None:
+        self.workcell.set_color(name, rgb)
+        self._edited()
+
+    def current_object(self, name: str):
+        """A workcell object where it is now (a held one: where the hand has it)."""
+        obj = self.workcell[name]
+        if name == self.world.attached:
+            obj = obj.with_transform(self.world.attached_transform(self.jogger.q))
+        return obj
+
+    def object_transforms(self) -> dict[str, np.ndarray]:
+        """Every object's 4x4 transform [mm] now (outside the movie)."""
+        return {o.name: self.current_object(o.name).transform for o in self.workcell}
+
+    # ------------------------------------------------------------ file I/O subsystem
+    def read_points(self, path: str | Path) -> None:
+        """POINTS READ: the program becomes the file's control points."""
+        points = read_points(path, self.robot)
+        self.tasks = TaskList([TaughtPoint(p) for p in points])
+        self._edited()
+
+    def write_points(self, path: str | Path) -> None:
+        """POINTS WRITE: the computed program's control points (compute first)."""
+        write_points(path, self._computed().points)
+
+    def read_tasks(self, path: str | Path) -> None:
+        self.tasks = read_tasks(path)
+        self._edited()
+
+    def write_tasks(self, path: str | Path) -> None:
+        write_tasks(path, self.tasks)
+
+    def write_workcell(self, folder: str | Path) -> None:
+        """WORKCELL WRITE: the initial layout, lights and colours into ``folder``."""
+        self.workcell.save(folder)
+
+    def write_bas(self, path: str | Path) -> None:
+        """RV-M1 WRITE: the device control file of the computed program."""
+        from .formats.bas import write_bas
+
+        write_bas(path, self._computed().points, self.robot)
+
+    # ------------------------------------------------------------ internals
+    def _computed(self) -> TaskRun:
+        if self.run is None:
+            raise ValueError("no computed path: compute() first")
+        return self.run
+
+    def _wire_intersection_detection(self) -> None:
+        self.jogger.intersection_check = self.world.first_collision if self.intersection_detection else None
+
+    @traitlets.observe("intersection_detection")
+    def _on_detection(self, _change) -> None:
+        self._wire_intersection_detection()
+
+    def _jogged(self, result: JogResult) -> JogResult:
+        self.message = result.reason or ""
+        self._sync()
+        return result
+
+    def _edited(self) -> None:
+        self.revision += 1
+
+    def _sync(self) -> None:
+        self.q = tuple(float(v) for v in self.jogger.q)
+        self.gripper = self.jogger.gripper
+        self.held = self.world.attached
