@@ -83,6 +83,6 @@ def test_task_buttons_build_the_program_and_errors_land_in_the_message(robot):
     assert session.compute() is not None
     block2 = session.run.simulation.final_workcell["block2"]
     assert math.dist(block2.position, (300, 0, 20)) < 0.5
-    session.put_at("block1", 0, 590, 0)
+    session.put_at("block1", 0, 560, 0)
     assert session.compute() is None and "beyond reach" in session.message
-    assert "task 3: PUT block1 AT 0 590 0 0" in session.message
+    assert "task 3: PUT block1 AT 0 560 0 0" in session.message
