@@ -1,0 +1,257 @@
+"""The serial link to a real RV-M1 controller, over pyserial.
+
+The frame defaults to the thesis's ``COM2:9600,E,7,2``: 9600 baud, 7 data
+bits, even parity, 2 stop bits. Public drivers disagree on the line
+terminator and the handshake, so both are settings: terminator CR (what
+GW-BASIC's ``PRINT #`` sends, the thesis's default), LF or CR LF; handshake
+RTS/CTS (the thesis's ``CS5000,DS5000``, default), XON/XOFF or none — the
+operating system's tty layer honours the one chosen.
+
+``Link.send_program`` sends a program command by command and after each one
+asks ``ER``: the controller answers only when it has finished the command
+(it reads its port in order), so ``ER`` both paces the program and reports
+errors. After every arm move it reads ``WH`` back and compares it with the
+pose the dry run predicted. It stops at the first fault — an error code, no
+reply within the time-out (plus the predicted move time), the device going
+away, a reply not in the controller's format, a ``WH`` off by more than the
+tolerance — and raises with the line and what happened; nothing is sent
+after a fault. A program may only be sent after a ``Rehearsal`` (simulation
+and dry run on the virtual controller) passed, unless forced.
+
+Jogging a live robot (``Link.jog``) is capped at speed level
+``JOG_SPEED_LIMIT`` (3 of 9), slow enough to stop by hand.
+"""
+
+from __future__ import annotations
+
+import math
+import termios
+import time
+from dataclasses import dataclass
+
+import serial
+
+from ..exceptions import ControllerError, LinkError, ProgramRejected
+from ..pose import Pose
+from .commands import Command, command
+from .controller import parse_pose_reply
+
+TERMINATORS = {"CR": b"\r", "LF": b"\n", "CRLF": b"\r\n"}
+HANDSHAKES = ("rtscts", "xonxoff", "none")
+JOG_SPEED_LIMIT = 3  # highest speed level a jog may use on a live robot
+MOTION_TIME_MARGIN = 1.5  # a move may take this many times the dry run's time before it times out
+# [s] read poll: the port's timeout is set once, at open, because re-setting it
+# makes pyserial re-apply the frame, which a Linux pty refuses for 7 data bits
+_POLL = 0.02
+
+
+@dataclass(frozen=True)
+class SerialSettings:
+    """How the port is set.
+
+    Attributes:
+        baudrate [bit/s], bytesize (data bits), parity (``"N"``, ``"E"``, ``"O"``), stopbits;
+        terminator: ``"CR"``, ``"LF"`` or ``"CRLF"``, sent after each command;
+        handshake: ``"rtscts"``, ``"xonxoff"`` or ``"none"``;
+        timeout: how long to wait for a reply beyond a move's time [s].
+    """
+
+    baudrate: int = 9600
+    bytesize: int = 7
+    parity: str = "E"
+    stopbits: int = 2
+    terminator: str = "CR"
+    handshake: str = "rtscts"
+    timeout: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.terminator not in TERMINATORS:
+            raise ValueError(f"terminator {self.terminator!r} is not one of {', '.join(TERMINATORS)}")
+        if self.handshake not in HANDSHAKES:
+            raise ValueError(f"handshake {self.handshake!r} is not one of {', '.join(HANDSHAKES)}")
+        if not self.timeout > 0:
+            raise ValueError(f"timeout must be > 0 s, got {self.timeout!r}")
+
+
+@dataclass(frozen=True)
+class Sent:
+    """One command the controller accepted: its line, reply (queries) and ``WH`` after it (moves)."""
+
+    line: int | None
+    command: Command
+    reply: str | None
+    pose: Pose | None
+
+
+class Link:
+    """An open serial connection to the controller.
+
+    Args:
+        port: the device (``/dev/ttyUSB0``, ``COM2``, or a pty's ``/dev/pts/N``).
+        settings: frame, terminator, handshake and time-out.
+    """
+
+    def __init__(self, port: str, settings: SerialSettings = SerialSettings()):
+        self.port = port
+        self.settings = settings
+        s = settings
+        try:
+            self._serial = serial.Serial(
+                port, baudrate=s.baudrate, bytesize=s.bytesize, parity=s.parity, stopbits=s.stopbits,
+                timeout=_POLL, write_timeout=s.timeout,
+                rtscts=s.handshake == "rtscts", xonxoff=s.handshake == "xonxoff")
+        except serial.SerialException as exc:
+            raise OSError(f"cannot open {port}: {exc}") from None
+        self._pending = bytearray()  # bytes read past the last reply line
+        self._serial.reset_input_buffer()
+
+    def close(self) -> None:
+        self._serial.close()
+
+    def __enter__(self) -> "Link":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # --------------------------------------------------------- one command
+    def transact(self, cmd: Command, extra_time: float = 0.0) -> str | None:
+        """Send one command; return its reply line for a query (``WH``, ``PR``, ``ER``), else None.
+
+        Raises:
+            LinkError: ``closed`` or ``timeout`` (waits ``timeout + extra_time`` [s]).
+        """
+        self._write(cmd)
+        return self._read_line(cmd, self.settings.timeout + extra_time) if cmd.replies else None
+
+    def error_code(self, after: Command, extra_time: float = 0.0) -> int:
+        """Ask ``ER``: 0 no error, 1 error mode I, 2 error mode II (``after``: the command it checks)."""
+        reply = self._query(command("ER"), after, extra_time)
+        if reply not in ("0", "1", "2"):
+            raise LinkError("garbled", after.line, str(after), f"ER answered {reply!r}, not 0, 1 or 2")
+        return int(reply)
+
+    def where(self, after: Command | None = None) -> Pose:
+        """Ask ``WH``: the current tool pose in the controller frame [mm, deg]."""
+        after = after or command("WH")
+        reply = self._query(command("WH"), after)
+        try:
+            return parse_pose_reply(reply)
+        except ValueError:
+            raise LinkError("garbled", after.line, str(after), f"WH answered {reply!r}") from None
+
+    def checked(self, cmd: Command, extra_time: float = 0.0) -> str | None:
+        """Send ``cmd``, then ``ER``; return its reply.
+
+        Raises:
+            ControllerError: ``ER`` is not 0 (names the line and the code).
+            LinkError: as ``transact``.
+        """
+        reply = self.transact(cmd, extra_time)
+        if cmd.replies and cmd.name != "ER":
+            _check_reply(cmd, reply)
+        code = self.error_code(cmd, extra_time)
+        if code:
+            raise ControllerError(code, cmd.line, str(cmd))
+        return reply
+
+    # ------------------------------------------------------------ programs
+    def send_program(self, rehearsal, *, force: bool = False, tolerance_mm: float = 1.0,
+                     tolerance_deg: float = 1.0) -> list[Sent]:
+        """Send a rehearsed program; return what was sent, in order.
+
+        Args:
+            rehearsal: ``vrs_nb.rvm1.rehearsal.rehearse(program, ...)`` of the program.
+            force: send even though the rehearsal failed (moves after the
+                failure are then not checked against a predicted pose).
+            tolerance_mm, tolerance_deg: how far ``WH`` may be from the predicted pose.
+
+        Raises:
+            ProgramRejected: the rehearsal failed and ``force`` is False (nothing sent).
+            ControllerError, LinkError: the first fault (nothing sent after it).
+        """
+        if not rehearsal.ok and not force:
+            line, detail = rehearsal.problem
+            raise ProgramRejected(line, detail)
+        self._serial.reset_input_buffer()
+        self._pending.clear()
+        sent = []
+        for i, cmd in enumerate(rehearsal.program):
+            duration = rehearsal.duration(i) * MOTION_TIME_MARGIN
+            reply = self.checked(cmd, duration)
+            pose = None
+            if cmd.moves_arm:
+                pose = self.where(cmd)
+                expected = rehearsal.expected_pose(i)
+                if expected is not None:
+                    _compare(cmd, pose, expected, tolerance_mm, tolerance_deg)
+            sent.append(Sent(cmd.line, cmd, reply, pose))
+        return sent
+
+    def jog(self, cmd: Command, speed: int = JOG_SPEED_LIMIT) -> Pose:
+        """Jog the live arm by ``MJ`` (joint increments) or ``DW`` (tool offset), at most at speed 3.
+
+        Sends ``SP min(speed, JOG_SPEED_LIMIT)`` first; returns ``WH`` after the move.
+        """
+        if cmd.name not in ("MJ", "DW"):
+            raise ValueError(f"a jog is an MJ or DW command, not {cmd.name}")
+        self.checked(command("SP", min(int(speed), JOG_SPEED_LIMIT)))
+        self.checked(cmd)
+        return self.where(cmd)
+
+    # ------------------------------------------------------------- helpers
+    def _query(self, query: Command, after: Command, extra_time: float = 0.0) -> str:
+        self._write(query, after)
+        return self._read_line(after, self.settings.timeout + extra_time)
+
+    def _write(self, cmd: Command, about: Command | None = None) -> None:
+        about = about or cmd
+        try:
+            self._serial.write(str(cmd).encode("ascii") + TERMINATORS[self.settings.terminator])
+            self._serial.flush()
+        except serial.SerialTimeoutException:
+            raise LinkError("timeout", about.line, str(about),
+                            f"could not send {cmd} within {self.settings.timeout} s (handshake held)") from None
+        except (serial.SerialException, OSError, termios.error) as exc:  # flush drains through termios
+            raise LinkError("closed", about.line, str(about), f"sending {cmd} failed: {exc}") from None
+
+    def _read_line(self, about: Command, wait: float) -> str:
+        """One reply line (CR, LF or CR LF ended; empty lines skipped) within ``wait`` [s]."""
+        deadline = time.monotonic() + wait
+        pending = self._pending
+        while True:
+            while pending[:1] in (b"\r", b"\n"):
+                del pending[:1]
+            ends = [i for i in (pending.find(b"\r"), pending.find(b"\n")) if i >= 0]
+            if ends:
+                line = bytes(pending[:min(ends)])
+                del pending[:min(ends) + 1]
+                break
+            if time.monotonic() >= deadline:
+                got = f"; got {bytes(pending)!r} without a line end" if pending else ""
+                pending.clear()
+                raise LinkError("timeout", about.line, str(about), f"no reply within {wait:.2f} s{got}")
+            try:
+                pending += self._serial.read(self._serial.in_waiting or 1)
+            except (serial.SerialException, OSError) as exc:
+                raise LinkError("closed", about.line, str(about), f"reading the reply failed: {exc}") from None
+        if any(b > 0x7E or b < 0x20 for b in line):
+            raise LinkError("garbled", about.line, str(about), f"reply {line!r} is not plain text")
+        return line.decode("ascii")
+
+
+def _check_reply(cmd: Command, reply: str | None) -> None:
+    try:
+        parse_pose_reply(reply or "")
+    except ValueError:
+        raise LinkError("garbled", cmd.line, str(cmd), f"{cmd.name} answered {reply!r}") from None
+
+
+def _compare(cmd: Command, got: Pose, expected: Pose, tolerance_mm: float, tolerance_deg: float) -> None:
+    off_mm = got.distance_mm(expected)
+    off_deg = max(abs(math.remainder(a - b, 360.0)) for a, b in
+                  ((got.pitch, expected.pitch), (got.roll, expected.roll)))
+    if off_mm > tolerance_mm or off_deg > tolerance_deg:
+        raise LinkError("mismatch", cmd.line, str(cmd),
+                        f"WH {got} is {off_mm:.1f} mm / {off_deg:.1f} deg from the simulated pose {expected} "
+                        f"(tolerance {tolerance_mm} mm / {tolerance_deg} deg)")

@@ -1,0 +1,163 @@
+"""Serve the virtual controller on a pseudo-terminal, so pyserial reaches it
+through the operating system's tty layer exactly as it reaches the real
+robot's serial port.
+
+``PtyServer`` opens a pty pair (``os.openpty``), sets the slave's line to
+the controller's frame (raw, 9600 baud, 7 data bits, even parity, 2 stop
+bits) and answers on the master side from a thread. Clients open
+``server.device`` (e.g. ``/dev/pts/3``) with pyserial. There is no network
+listener.
+
+A Linux pty keeps the baud rate, the stop bits and the handshake flags a
+client sets, but forces 8 data bits without parity (the kernel's
+``pty_set_termios``). The server therefore checks what it can: a line that
+arrives while the client's port is at another baud rate or stop-bit count is
+treated as the framing garbage a real UART would see (error mode II), and
+every byte is cut to 7 bits, as a 7-bit UART delivers it.
+
+With ``realtime=True`` the server holds each command for as long as the
+controller's move takes, so the next command waits in the tty buffer as it
+would on the real drive unit; by default it answers at once (for tests).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import select
+import termios
+import threading
+import time
+import tty
+from typing import Callable
+
+from .controller import ERROR_COMMAND, TERMINATOR, VirtualController
+from .link import SerialSettings
+
+_POLL = 0.05  # [s] how often the serving thread looks at the stop flag
+_END_OF_LINE = re.compile(rb"[\r\n]")
+
+
+class PtyServer:
+    """A virtual RV-M1 controller behind a pseudo-terminal.
+
+    Args:
+        controller: the controller to serve (a fresh ``VirtualController`` if None).
+        settings: the frame the controller's port is set to (baud, data bits,
+            stop bits); the thesis's 9600 7E2 by default.
+        realtime: hold each command for the duration of its move.
+        on_line: called as ``on_line(text, reply)`` after every line (reply None
+            when the controller gives none), e.g. to log the traffic.
+    """
+
+    def __init__(self, controller: VirtualController | None = None, *,
+                 settings: SerialSettings = SerialSettings(), realtime: bool = False,
+                 on_line: Callable[[str, str | None], None] | None = None):
+        self.controller = controller if controller is not None else VirtualController()
+        self.settings = settings
+        self.realtime = realtime
+        self.on_line = on_line
+        self.framing_errors = 0
+        self._mask = (1 << settings.bytesize) - 1
+        self._master, self._slave = os.openpty()
+        self.device = os.ttyname(self._slave)
+        self._configure_slave()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._serve, name=f"rvm1-pty {self.device}", daemon=True)
+        self._started = False
+
+    def _configure_slave(self) -> None:
+        tty.setraw(self._slave)
+        iflag, oflag, cflag, lflag, _, _, cc = termios.tcgetattr(self._slave)
+        cflag = (cflag & ~(termios.CSIZE | termios.PARODD | termios.CSTOPB)) | termios.PARENB
+        cflag |= getattr(termios, f"CS{self.settings.bytesize}")
+        if self.settings.stopbits == 2:
+            cflag |= termios.CSTOPB
+        speed = self._speed()
+        termios.tcsetattr(self._slave, termios.TCSANOW, [iflag, oflag, cflag, lflag, speed, speed, cc])
+
+    def _speed(self) -> int:
+        return getattr(termios, f"B{self.settings.baudrate}")
+
+    # ------------------------------------------------------------ lifetime
+    def start(self) -> str:
+        """Start answering; return the device path a client opens."""
+        if not self._started:
+            self._started = True
+            self._thread.start()
+        return self.device
+
+    def close(self) -> None:
+        """Stop and close the pty; a client then sees its device go away.
+
+        May be called from the serving thread itself (e.g. by a controller
+        that simulates a pulled cable): the thread then closes on its way out.
+        """
+        self._stop.set()
+        if not self._started:
+            self._close_fds()
+        elif threading.current_thread() is not self._thread:
+            self._thread.join()
+
+    def __enter__(self) -> "PtyServer":
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _close_fds(self) -> None:
+        for fd in (self._master, self._slave):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+
+    # -------------------------------------------------------------- serving
+    def _serve(self) -> None:
+        pending = b""
+        try:
+            while not self._stop.is_set():
+                ready, _, _ = select.select([self._master], [], [], _POLL)
+                if not ready:
+                    continue
+                try:
+                    data = os.read(self._master, 1024)
+                except OSError:  # no client has the slave open at this instant
+                    time.sleep(_POLL)
+                    continue
+                pending += bytes(b & self._mask for b in data)
+                while not self._stop.is_set() and (m := _END_OF_LINE.search(pending)):
+                    line, pending = pending[:m.start()], pending[m.end():]
+                    if line.strip():
+                        self._answer(line.decode("ascii").strip())
+        finally:
+            self._close_fds()
+
+    def _answer(self, text: str) -> None:
+        controller = self.controller
+        if not self._frame_matches():
+            self.framing_errors += 1
+            controller.received.append(text)
+            if not controller.error_code:
+                controller.enter_error_mode(ERROR_COMMAND, "framing error: the host's port is not set to "
+                                            f"{self.settings.baudrate} baud, {self.settings.stopbits} stop bits")
+            self._report(text, None)
+            return
+        before = len(controller.steps)
+        reply = controller.receive(text)
+        if self.realtime:
+            busy = sum(s.duration for s in controller.steps[before:])
+            self._stop.wait(busy)
+        if reply is not None and not self._stop.is_set():
+            os.write(self._master, (reply + TERMINATOR).encode("ascii"))
+        self._report(text, reply)
+
+    def _report(self, text: str, reply: str | None) -> None:
+        if self.on_line is not None:
+            self.on_line(text, reply)
+
+    def _frame_matches(self) -> bool:
+        _, _, cflag, _, ispeed, ospeed, _ = termios.tcgetattr(self._slave)
+        two_stop_bits = bool(cflag & termios.CSTOPB)
+        return ispeed == ospeed == self._speed() and two_stop_bits == (self.settings.stopbits == 2)

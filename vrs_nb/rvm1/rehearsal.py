@@ -1,0 +1,123 @@
+"""Prove a Movemaster program before it may reach the robot: simulate it and dry-run it.
+
+``rehearse`` runs every check a program must pass before ``Link.send_program``
+will send it unforced; each failure is kept with its line:
+1. ``TL`` equals the URDF's tool length (otherwise the controller's poses and
+   the simulation's would differ);
+2. every ``PD`` and ``MP`` target is reachable by the robot model inside its
+   joint limits (closed-form IK);
+3. the dry run on a ``VirtualController`` accepts every command (defined
+   positions, reachable moves, ``MJ`` inside the limits, straight lines
+   inside the reach) — its steps give the pose and time of every move, which
+   the link checks the real robot's ``WH`` against;
+4. with a workcell, the arm's executed trajectory collides with nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..exceptions import ControllerError, Unreachable
+from ..pose import Pose
+from ..simulation import simulate
+from .commands import Command
+from .controller import ExecutedTrajectory, Step, VirtualController
+from .frames import ControllerFrame, tool_length_mm
+
+TOOL_LENGTH_TOLERANCE_MM = 0.05  # a TL this close to the URDF's counts as equal (0.1 mm resolution)
+
+
+@dataclass(frozen=True)
+class Rehearsal:
+    """The outcome of ``rehearse``.
+
+    Attributes:
+        program: the commands rehearsed; steps: the dry run's steps (one per
+        command up to the first controller error); trajectory: what the arm
+        did in the dry run; problems: ``(line, detail)`` of every failed check,
+        in program order per check.
+    """
+
+    program: list[Command]
+    steps: list[Step]
+    trajectory: ExecutedTrajectory
+    problems: list[tuple[int | None, str]]
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+    @property
+    def problem(self) -> tuple[int | None, str] | None:
+        """The failure that comes first in the program (None if the program passed)."""
+        if not self.problems:
+            return None
+        return min(self.problems, key=lambda p: (p[0] is None, p[0] or 0))
+
+    def duration(self, index: int) -> float:
+        """Time [s] the dry run spent on ``program[index]`` (0 if it never got there)."""
+        return self.steps[index].duration if index < len(self.steps) else 0.0
+
+    def expected_pose(self, index: int) -> Pose | None:
+        """Pose (controller frame) the arm should report after ``program[index]``, for arm moves."""
+        if index < len(self.steps) and self.steps[index].command.moves_arm:
+            return self.steps[index].pose
+        return None
+
+
+def rehearse(program: list[Command], robot=None, *, workcell=None, frame: ControllerFrame = ControllerFrame(),
+             start=None) -> Rehearsal:
+    """Check ``program`` (see the module docstring) and dry-run it.
+
+    Args:
+        program: parsed commands (with their line numbers).
+        robot: the ``RVM1`` (a fresh one if None).
+        workcell: the workcell to check collisions against (None: no check).
+        frame: the controller frame in the workcell.
+        start: arm joints [rad] the dry run starts from (None: the VRS origin, as after ``NT``).
+    """
+    if robot is None:
+        from ..robot import RVM1
+        robot = RVM1()
+    program = list(program)
+    problems = _static_problems(program, robot, frame)
+    controller = VirtualController(robot, frame=frame, start=start)
+    try:
+        controller.run(program)
+    except ControllerError as exc:
+        problems.append((exc.line, f"dry run: {exc.command}: controller error {exc.code}: {exc.detail}"))
+    trajectory = controller.trajectory()
+    if workcell is not None:
+        problems += _collision_problems(robot, workcell, controller.steps, trajectory)
+    return Rehearsal(program, controller.steps, trajectory, problems)
+
+
+def _static_problems(program: list[Command], robot, frame: ControllerFrame) -> list[tuple[int | None, str]]:
+    problems = []
+    urdf_tool = tool_length_mm(robot)
+    for cmd in program:
+        if cmd.name == "TL" and abs(cmd.args[0] - urdf_tool) > TOOL_LENGTH_TOLERANCE_MM:
+            problems.append((cmd.line, f"{cmd}: tool length {cmd.args[0]} mm differs from the URDF's "
+                                       f"{urdf_tool:.1f} mm, so the robot's poses would not match the simulation"))
+        elif cmd.name in ("PD", "MP"):
+            values = cmd.args[1:] if cmd.name == "PD" else cmd.args
+            try:
+                robot.ik(frame.to_workcell(Pose(*values)))
+            except Unreachable as exc:
+                problems.append((cmd.line, f"{cmd}: {exc}"))
+    return problems
+
+
+def _collision_problems(robot, workcell, steps: list[Step], trajectory: ExecutedTrajectory):
+    """The first collision of each command whose motion collides (gripping by contact, as simulated)."""
+    problems, seen = [], set()
+    for frame, contact in simulate(workcell, robot, trajectory).collisions:
+        index = int(trajectory.step[frame])
+        if index in seen:
+            continue
+        seen.add(index)
+        step = steps[index] if index >= 0 else None
+        where = f"{step.command}: " if step else "start: "
+        problems.append((step.line if step else None,
+                         f"{where}collision {contact} at t = {trajectory.t[frame]:.2f} s"))
+    return problems
