@@ -1,6 +1,7 @@
 """Planning time of the path planner (issue 3).
 
-Plans the thesis Appendix's 14 points, then 1,000 / 3,000 / 10,000 random
+Plans the thesis Appendix's 14 points (also with four of its moves as
+straight lines), then 1,000 / 3,000 / 10,000 random
 control points inside the joint limits (a third of them via points, a fifth
 with a gripper change, speed levels 3..9), and prints the best of a few runs
 with the frames made and the time per 1,000 points, so that linear growth
@@ -11,6 +12,7 @@ shows as a flat last column. Goals: Appendix < 20 ms, 10,000 points < 2 s.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -55,6 +57,11 @@ def main() -> int:
     trajectory = plan(appendix, robot)
     print(f"Appendix, 14 points: {1e3 * seconds:.2f} ms ({frames} frames, cycle {trajectory.cycle_time:.3f} s)"
           f"   goal < 20 ms: {'ok' if seconds < 0.020 else 'MISSED'}")
+    straight = list(appendix)
+    for k in (4, 6, 10, 12):  # the descents and lifts as MS straight lines
+        straight[k] = dataclasses.replace(straight[k], straight=True)
+    seconds, frames = best_time(straight, robot, 20)
+    print(f"Appendix, 4 of its moves as straight lines: {1e3 * seconds:.2f} ms ({frames} frames)")
     print(f"{'points':>8} {'frames':>9} {'time [s]':>9} {'ms per 1k points':>17}")
     last = 0.0
     for n in (1_000, 3_000, 10_000):

@@ -147,3 +147,16 @@ def test_bad_requests_raise(robot):
         jog.turn("waist", 1.0, steps=0)
     with pytest.raises(ValueError):
         Jogger(robot, q=[0, 0, 0.5, 0, 0])  # elbow beyond its limit
+
+
+def test_repeat_continues_the_last_step(robot):
+    jog = Jogger(robot, q=POINT_2)
+    with pytest.raises(ValueError):
+        jog.repeat(3)
+    z0 = robot.fk(POINT_2).z
+    jog.translate("z", 0.1)
+    for _ in range(4):  # a panel timer ticking while the fine + Z button is on
+        assert jog.repeat(5).steps_done == 5
+    assert robot.fk(jog.q).z == pytest.approx(z0 + 2.1, abs=1e-6)
+    jog.go_home()  # not a step: repeat still continues the translation
+    assert jog.repeat(1).reason is not None  # home is at full reach: z + 0.1 is out of reach

@@ -367,3 +367,16 @@ def test_control_point_list_rejects_bad_points_and_stays_unchanged(robot):
     assert list(path) == before
     with pytest.raises(JointLimitError):
         ControlPointList(robot, [pts[0], ControlPoint(beyond, 0.0)])
+
+
+def test_straight_line_frames_meet_the_limits_even_from_a_poor_time_estimate(robot, monkeypatch):
+    import vrs_nb.planner as planner
+
+    points = appendix_points()[7:9]
+    points[1] = dataclasses.replace(points[1], straight=True)
+    honest = len(plan(points, robot))
+    estimate = planner._line_time
+    monkeypatch.setattr(planner, "_line_time", lambda *args: 0.3 * estimate(*args))
+    checked = plan(points, robot)  # the frame-by-frame check lengthens the line until it fits
+    assert_within_limits(robot, points, checked)
+    assert len(checked) >= honest - 1

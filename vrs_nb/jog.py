@@ -5,7 +5,8 @@ teaching with. It turns one joint by a step (±1 deg, fine ±0.01 deg), moves
 the tool point along X, Y or Z (±1 mm, fine ±0.1 mm) through the closed-form
 IK keeping the hand's pitch and roll, tilts or turns the hand about the tool
 point, jumps to the origin or home pose and opens or closes the gripper. A
-continuous jog is a number of repeated steps.
+continuous jog is a number of repeated steps (``steps=n``, or ``repeat(n)``
+after a first step, as a panel's timer calls it while the button is on).
 
 A step that would take a joint out of its range, the tool out of reach, swing
 the arm to another IK branch, or (with ``intersection_check`` set) collide,
@@ -77,6 +78,7 @@ class Jogger:
         self._gripper = float(gripper)
         self.intersection_check: Callable[[np.ndarray, float], str | None] | None = None
         self.close_hook: Callable[[np.ndarray], float | None] | None = None
+        self._last_step: Callable[[np.ndarray], np.ndarray] | None = None
 
     # ------------------------------------------------------------- state
     @property
@@ -119,7 +121,7 @@ class Jogger:
             new[j] += step
             return new
 
-        return self._repeat(propose, steps)
+        return self._step(propose, steps)
 
     def translate(self, axis: str, step_mm: float, steps: int = 1) -> JogResult:
         """Move the tool point along ``axis`` ("x", "y" or "z") by ``step_mm`` [mm], keeping pitch and roll."""
@@ -128,16 +130,22 @@ class Jogger:
             raise ValueError(f"axis must be 'x', 'y' or 'z', got {axis!r}")
         delta = np.zeros(5)
         delta[k] = float(step_mm)
-        return self._repeat(lambda q: self._solve(q, delta), steps)
+        return self._step(lambda q: self._solve(q, delta), steps)
 
     def change_pitch(self, step_deg: float, steps: int = 1) -> JogResult:
         """Tilt the hand about the tool point: pose pitch + ``step_deg`` [deg], position kept."""
         delta = np.array([0.0, 0.0, 0.0, float(step_deg), 0.0])
-        return self._repeat(lambda q: self._solve(q, delta), steps)
+        return self._step(lambda q: self._solve(q, delta), steps)
 
     def change_roll(self, step_deg: float, steps: int = 1) -> JogResult:
         """Turn the hand about its axis: roll + ``step_deg`` [deg], tool point kept."""
         return self.turn("roll", step_deg, steps)
+
+    def repeat(self, steps: int = 1) -> JogResult:
+        """Repeat the last turn / translate / pitch / roll step ``steps`` more times (continuous jog)."""
+        if self._last_step is None:
+            raise ValueError("no jog step to repeat yet")
+        return self._repeat(self._last_step, steps)
 
     def go_to(self, q, gripper: float | None = None) -> JogResult:
         """Put the arm at ``q`` [rad] (and the gripper at ``gripper`` [mm]) if it is valid and free."""
@@ -183,6 +191,10 @@ class Jogger:
             raise _Refused(f"the step to ({target}) would swing the {JOINTS[j]} by "
                            f"{rad_to_deg(float(change[j])):.1f} deg to another arm configuration")
         return new
+
+    def _step(self, propose: Callable[[np.ndarray], np.ndarray], steps: int) -> JogResult:
+        self._last_step = propose
+        return self._repeat(propose, steps)
 
     def _repeat(self, propose: Callable[[np.ndarray], np.ndarray], steps: int,
                 gripper: Callable[[np.ndarray], float] | None = None) -> JogResult:

@@ -224,23 +224,18 @@ def plan(points: Sequence[ControlPoint], robot, *, fps: int = 30, gripper_time: 
     seg_of_frame = block // 2
     in_wait = block % 2 == 1
 
-    # waits: arm at the segment's end point, gripper ramping to the new opening
-    w = np.flatnonzero(in_wait)
+    # every frame as a joint-cubic frame first; gripper waits and straight lines then overwrite theirs
+    _fill_joint_frames(seg_of_frame, local, fps, seg_first, seg_frames, seg_h, h, Q, m0, c2, c3,
+                       q[:-1], qd[:-1], qdd[:-1])
+    grip[:-1] = G[seg_first[seg_of_frame]]  # moving: the segment's start opening
+    w = np.flatnonzero(in_wait)  # waiting: the arm at the segment's end, the gripper ramping
     end_pt = seg_end[seg_of_frame[w]]
-    q[w] = Q[end_pt]
+    q[w], qd[w], qdd[w] = Q[end_pt], 0.0, 0.0
     if len(w):
         frac = local[w] / block_frames[block[w]]
         grip[w] = G[end_pt - 1] + (G[end_pt] - G[end_pt - 1]) * frac
-
-    # joint and straight motions: the gripper keeps the segment's start opening
-    mv = np.flatnonzero(~in_wait)
-    grip[mv] = G[seg_first[seg_of_frame[mv]]]
-    line_frame = seg_is_line[seg_of_frame[mv]]
-    jf = mv[~line_frame]
-    _fill_joint_frames(jf, seg_of_frame[jf], local[jf], fps, seg_first, seg_frames, seg_h, h, Q,
-                       m0, c2, c3, q, qd, qdd)
     for j, (lq, lqd, lqdd) in lines.items():
-        at = block_start[2 * j] + np.arange(len(lq))
+        at = slice(block_start[2 * j], block_start[2 * j] + len(lq))
         q[at], qd[at], qdd[at] = lq, lqd, lqdd
 
     # ---- when each point is reached
@@ -296,10 +291,14 @@ def _hermite_peaks(m0, m1, c2, c3):
     return peak_v, peak_a
 
 
-def _fill_joint_frames(rows, seg, local, fps, seg_first, seg_frames, seg_h, h, Q, m0, c2, c3,
+def _fill_joint_frames(seg, local, fps, seg_first, seg_frames, seg_h, h, Q, m0, c2, c3,
                        q, qd, qdd) -> None:
-    """Evaluate the time-scaled cubic pieces at frames ``rows`` (segment ``seg``, frame ``local`` in it)."""
-    if len(rows) == 0:
+    """Evaluate the time-scaled cubic pieces at every frame (segment ``seg``, frame ``local`` in it).
+
+    Frames of segments without motion get a neighbouring piece's values; the caller overwrites them.
+    """
+    if not np.any(h > 0.0):
+        q[:], qd[:], qdd[:] = Q[0], 0.0, 0.0
         return
     pieces = np.flatnonzero(h > 0.0)
     piece_seg = np.searchsorted(seg_first, pieces, side="right") - 1
@@ -308,7 +307,7 @@ def _fill_joint_frames(rows, seg, local, fps, seg_first, seg_frames, seg_h, h, Q
     start = (cum[pieces] - cum[seg_first[piece_seg]]) * frames_per_h  # [frames] from the segment start
     length = h[pieces] * frames_per_h  # [frames]
     span = float(seg_frames.max()) + 2.0  # one sorted key for (segment, frame): segments never overlap
-    k = np.searchsorted(piece_seg * span + start, seg * span + local, side="right") - 1
+    k = np.maximum(np.searchsorted(piece_seg * span + start, seg * span + local, side="right") - 1, 0)
     pc = pieces[k]
     u = np.clip((local - start[k]) / length[k], 0.0, 1.0)[:, None]
     rate = (fps / length[k])[:, None]  # 1 / piece duration [1/s]
@@ -326,9 +325,9 @@ def _fill_joint_frames(rows, seg, local, fps, seg_first, seg_frames, seg_h, h, Q
     pos += a
     pos *= u
     pos += np.take(Q, pc, axis=0)
-    q[rows] = pos
-    qd[rows] = vel * rate
-    qdd[rows] = acc * (rate * rate)
+    q[:] = pos
+    np.multiply(vel, rate, out=qd)
+    np.multiply(acc, rate * rate, out=qdd)
 
 
 def _straight_line(robot, qa: np.ndarray, qb: np.ndarray, v_max: np.ndarray, a_max: np.ndarray,
@@ -339,14 +338,14 @@ def _straight_line(robot, qa: np.ndarray, qb: np.ndarray, v_max: np.ndarray, a_m
     """
     line = _Line(robot, qa, qb, point)
     tau = np.linspace(0.0, 1.0, _LINE_SAMPLES + 1)
-    branch = line.branches(_smoothstep(tau)[0])
-    dq, ddq = line.derivatives(_smoothstep(tau)[0], branch)
+    s = _smoothstep(tau)[0]
+    branch, _ = line.branches(s)
+    dq, ddq = line.derivatives(s, branch)
     n = max(1, math.ceil(_line_time(tau, dq, ddq, v_max, a_max) * fps - _FRAME_SLACK))
     while True:
         tau = np.arange(n + 1) / n
         s, ds, dds = _smoothstep(tau)
-        branch = line.branches(s)
-        q = line.solve(s, branch)
+        branch, q = line.branches(s)
         dq, ddq = line.derivatives(s, branch)
         qd = dq * (ds * fps / n)[:, None]  # d/dt = d/dtau / T, T = n / fps
         qdd = (ddq * (ds * ds)[:, None] + dq * dds[:, None]) * (fps / n) ** 2
@@ -396,20 +395,22 @@ class _Line:
 
     def candidates(self, s: np.ndarray):
         """(n, 4, 5) configurations and (n, 4) validity of the four IK branches at ``s``."""
+        n = len(s)
         p = self.pa + s[:, None] * (self.pb - self.pa)
-        elevation = self.ea + s * (self.eb - self.ea)
-        zero = np.zeros_like(s)
-        facing = np.column_stack([p, np.degrees(elevation), zero])  # the pose's pitch facing the point
-        back = np.column_stack([p, np.degrees(math.pi - elevation), zero])  # ... reaching over the back
-        qf, vf = self.kin.ik_batch(facing)
-        qk, vk = self.kin.ik_batch(back)
-        q = np.concatenate([qf[:, :2], qk[:, 2:]], axis=1)
-        valid = np.concatenate([vf[:, :2], vk[:, 2:]], axis=1)
+        elevation = np.degrees(self.ea + s * (self.eb - self.ea))
+        poses = np.zeros((2 * n, 5))
+        poses[:n, :3] = poses[n:, :3] = p
+        poses[:n, 3] = elevation  # the pose's pitch when facing the point ...
+        poses[n:, 3] = 180.0 - elevation  # ... and when reaching over the back
+        q, valid = self.kin.ik_batch(poses)
+        q = np.concatenate([q[:n, :2], q[n:, 2:]], axis=1)
+        valid = np.concatenate([valid[:n, :2], valid[n:, 2:]], axis=1)
         q[:, :, 4] = (self.qa[4] + s * (self.qb[4] - self.qa[4]))[:, None]  # roll turns linearly
         return q, valid
 
-    def branches(self, s: np.ndarray) -> np.ndarray:
-        """(n,) branch index per sample: the one nearest ``qa`` first, then nearest the previous."""
+    def branches(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n,) branch index per sample (the one nearest ``qa`` first, then nearest the previous
+        sample's) and the (n, 5) configurations on them."""
         q, valid = self.candidates(s)
         bad = ~valid.any(axis=1)
         if bad.any():
@@ -429,7 +430,7 @@ class _Line:
         if np.any(jumps > _LINE_JUMP) or np.abs(chosen[0, :4] - self.qa[:4]).max() > 1e-6:
             raise PathError("the straight line into this point needs the arm to change its configuration "
                             "(waist flip or elbow) on the way; make it a joint move", point=self.point)
-        return branch
+        return branch, chosen
 
     def solve(self, s: np.ndarray, branch: np.ndarray) -> np.ndarray:
         """(n, 5) configurations at ``s`` on the given branches (the nearest valid one if it vanished)."""
@@ -447,7 +448,8 @@ class _Line:
     def derivatives(self, s: np.ndarray, branch: np.ndarray):
         """dq/ds and d2q/ds2 (n, 5) by central differences inside [0, 1]."""
         c = np.clip(s, _LINE_STEP, 1.0 - _LINE_STEP)
-        lo, mid, hi = (self.solve(c + d, branch) for d in (-_LINE_STEP, 0.0, _LINE_STEP))
+        stencil = np.concatenate([c - _LINE_STEP, c, c + _LINE_STEP])
+        lo, mid, hi = np.split(self.solve(stencil, np.tile(branch, 3)), 3)
         ddq = (hi - 2.0 * mid + lo) / _LINE_STEP ** 2
         dq = (hi - lo) / (2.0 * _LINE_STEP) + ddq * (s - c)[:, None]
         return dq, ddq
