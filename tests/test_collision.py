@@ -141,6 +141,7 @@ def test_broadphase_batch_and_every_pair_agree(robot, appendix):
         assert np.array_equal(single, every)
         assert np.array_equal(batch, every)
         assert np.allclose(full[5], robot.configuration(q[5], g[5]))
+        assert np.allclose(appendix.configuration(q[5], g[5]), robot.configuration(q[5], g[5]))
 
 
 def test_step_bound_covers_the_motion_of_every_corner(robot, appendix):

@@ -297,6 +297,7 @@ class CollisionWorld:
         self._arm_idx = [model.idx_qs[j] for j in self.arm_joint_ids]
         self._finger_idx = model.idx_qs[model.getJointId(FINGER_JOINT)]
         self._neutral = pin.neutral(model)
+        self._parents = list(model.parents)
         self._link_names = {model.frames[g.parentFrame].name for g in robot.collision_model.geometryObjects}
         self._attached: tuple[str, pin.SE3] | None = None
         self._layout: _Layout | None = None
@@ -305,13 +306,16 @@ class CollisionWorld:
     # -------------------------------------------------------------- model
     def ignored(self, joint_a: int, joint_b: int, link_a: str, link_b: str) -> bool:
         """Whether a robot-robot pair is never a collision (same or adjacent link, the fingers)."""
-        parents = self.robot.model.parents
+        parents = self._parents
         return (joint_a == joint_b or parents[joint_a] == joint_b or parents[joint_b] == joint_a
                 or {link_a, link_b} == set(FINGERS))
 
     def configuration(self, q, gripper_mm: float = 0.0) -> np.ndarray:
         """Pinocchio configuration of arm joints ``q`` [rad] and finger opening [mm]."""
-        return self.robot.configuration(q, gripper_mm)
+        out = self._neutral.copy()
+        out[self._arm_idx] = q
+        out[self._finger_idx] = mm_to_m(gripper_mm / 2.0)
+        return out
 
     def configurations(self, q: np.ndarray, gripper_mm: np.ndarray) -> np.ndarray:
         """(n, nq) Pinocchio configurations of (n, 5) arm joints and (n,) openings [mm]."""
