@@ -90,6 +90,9 @@ def test_resting_contact_is_not_a_collision_but_sinking_deeper_is(robot):
     cell.set_pose("a", (85.0, 300.0, 20.0), (0.0, 0.0, 0.0, 1.0))  # x 75 .. 95 against c's 90 .. 110
     contacts = {(c.a, c.b, c.kind): c.depth_mm for c in world.check(robot.home)}
     assert contacts[("a", "c", "object-object")] == pytest.approx(5.0, abs=1e-6)
+    cell.set_pose("b", (0.0, 115.0, 20.0), (0.0, 0.0, 0.0, 1.0))  # y 95 .. 135 against the 200 mm base box
+    contacts = {(c.a, c.b, c.kind): c.depth_mm for c in world.check(robot.home)}
+    assert contacts[("base", "b", "robot-object")] == pytest.approx(5.0, abs=1e-6)
     assert world.check(robot.home, resting=False) == []
 
 

@@ -52,7 +52,7 @@ import pinocchio as pin
 from .exceptions import WorkcellError
 from .robot import FINGER_JOINT
 from .units import m_to_mm, mm_to_m
-from .workcell import CONTACT_TOLERANCE_MM, Workcell, WorkcellObject
+from .workcell import CONTACT_TOLERANCE_MM, Workcell, WorkcellObject, overlaps
 
 FLOOR = "floor"
 FINGERS = ("finger_left", "finger_right")  # link names of the gripper's fingers in the URDF
@@ -162,21 +162,15 @@ class _Layout:
         names.append(FLOOR)
         self.names = names
 
-        pairs: list[tuple[int, int, str]] = []  # checked per configuration
-        fixed: list[tuple[int, int, str]] = []  # checked once
+        pairs: list[tuple[int, int, str]] = []  # checked per configuration; the rest once, below
         joint_of = [g.parentJoint for g in robot_geoms]
         for i in range(n_robot):
             for j in range(i + 1, n_robot):
                 if not world.ignored(joint_of[i], joint_of[j], names[i], names[j]):
                     pairs.append((i, j, "robot-robot"))
-            for o in resting:
-                (pairs if moving[i] else fixed).append((i, o, "robot-object"))
             if moving[i]:
+                pairs += [(i, o, "robot-object") for o in resting]
                 pairs.append((i, floor, "robot-floor"))
-        for k, o in enumerate(resting):
-            for o2 in resting[k + 1:]:
-                fixed.append((o, o2, "object-object"))
-            fixed.append((o, floor, "object-floor"))
         if self.attached_index is not None:
             a = self.attached_index
             pairs += [(a, i, "gripped-object") for i in range(n_robot) if names[i] not in FINGERS]
@@ -189,7 +183,9 @@ class _Layout:
         self.broadphase = pin.TreeBroadPhaseManager_DynamicAABBTreeCollisionManager(model, gm, self.gd)
         self._pool = None
         self._world = world
-        self.fixed_contacts = self._fixed_contacts(fixed, world.tolerance_mm)
+        self.fixed_contacts = self._fixed_contacts([o for o in objects if o.name != attached],
+                                                   [i for i in range(n_robot) if not moving[i]],
+                                                   world.tolerance_mm)
         self.reach = self._reach(world)
 
     @staticmethod
@@ -209,17 +205,29 @@ class _Layout:
                 self._configure(gd, world.tolerance_mm)
         return self._pool
 
-    def _fixed_contacts(self, fixed, tolerance_mm: float) -> tuple[Contact, ...]:
+    def _fixed_contacts(self, objects: Sequence[WorkcellObject], fixed_links: Sequence[int],
+                        tolerance_mm: float) -> tuple[Contact, ...]:
+        """Contacts among things that never move: resting objects, the floor, the robot base."""
+        out = [Contact(a, b, depth, "object-object") for a, b, depth in overlaps(objects, tolerance_mm)]
+        bounds = [o.bounds() for o in objects]
+        for obj, (lo, _) in zip(objects, bounds):
+            if -lo[2] > tolerance_mm:  # a convex shape sinks into a half-space by its lowest point
+                out.append(Contact(obj.name, FLOOR, float(-lo[2]), "object-floor"))
         request = coal.CollisionRequest(coal.CONTACT, 1)
         request.security_margin = -mm_to_m(tolerance_mm)
-        objects = self.gm.geometryObjects  # all on the universe joint: placement = pose
-        out = []
-        for i, j, kind in fixed:
-            result = coal.CollisionResult()
-            if coal.collide(objects[i].geometry, coal.Transform3s(objects[i].placement),
-                            objects[j].geometry, coal.Transform3s(objects[j].placement), request, result):
-                out.append(Contact(self.names[i], self.names[j],
-                                   float(m_to_mm(-result.getContact(0).penetration_depth)), kind))
+        for i in fixed_links:
+            link = self.gm.geometryObjects[i]
+            link.geometry.computeLocalAABB()
+            centre = m_to_mm(link.placement.act(np.asarray(link.geometry.aabb_center)))
+            radius = m_to_mm(link.geometry.aabb_radius)
+            for obj, (lo, hi) in zip(objects, bounds):
+                if np.any(lo > centre + radius) or np.any(hi < centre - radius):
+                    continue
+                result = coal.CollisionResult()
+                if coal.collide(link.geometry, coal.Transform3s(link.placement), obj.geometry(),
+                                coal.Transform3s(obj.placement()), request, result):
+                    out.append(Contact(self.names[i], obj.name,
+                                       float(m_to_mm(-result.getContact(0).penetration_depth)), "robot-object"))
         return tuple(sorted(out, key=lambda c: -c.depth_mm))
 
     def _reach(self, world: "CollisionWorld") -> np.ndarray:
