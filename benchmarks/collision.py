@@ -30,16 +30,14 @@ from vrs_nb.simulation import simulate
 from vrs_nb.workcell import Workcell, WorkcellObject
 
 
-def grid_workcell(n: int) -> Workcell:
-    """``n`` blocks on a grid over the table, clear of the robot base."""
+def grid_workcell(n: int = 200) -> Workcell:
+    """``n`` blocks on an 80 mm grid over the whole table, clear of the robot base."""
     objects = []
-    for x in np.arange(-560.0, 561.0, 50.0):
-        for y in np.arange(-540.0, 541.0, 60.0):
-            if abs(x) < 160 and abs(y) < 160:
+    for x in np.linspace(-560.0, 560.0, 15):
+        for y in np.linspace(-560.0, 560.0, 15):
+            if (abs(x) < 160 and abs(y) < 160) or len(objects) == n:
                 continue
-            if len(objects) < n:
-                objects.append(WorkcellObject(f"b{len(objects)}", position=(x, y, 20.0)))
-    assert len(objects) == n
+            objects.append(WorkcellObject(f"b{len(objects)}", position=(x, y, 20.0)))
     return Workcell(objects)
 
 

@@ -127,24 +127,49 @@ def test_release_leaves_the_object_where_the_hand_put_it(robot, appendix):
     assert appendix.check(Q[10], 30.0) == []  # resting on block1
 
 
-def test_broadphase_batch_and_every_pair_agree(robot, appendix):
+def every_pair(robot, layout, configurations) -> list[set[tuple[str, str]]]:
+    """Colliding pairs by Pinocchio's plain loop over every pair (no broadphase, no prefilter)."""
+    data, gdata = robot.model.createData(), pin.GeometryData(layout.gm)
+    for request in gdata.collisionRequests:
+        request.security_margin = -0.3e-3
+    out = []
+    for full in configurations:
+        pin.computeCollisions(robot.model, data, layout.gm, gdata, full, False)
+        out.append({(layout.names[i], layout.names[j]) for k, (i, j, _) in enumerate(layout.pairs)
+                    if gdata.collisionResults[k].isCollision()})
+    return out
+
+
+@pytest.mark.parametrize("dense", [False, True])
+def test_broadphase_batch_prefilter_and_every_pair_agree(robot, appendix, dense):
+    if dense:  # 60 blocks on a 100 mm grid around the arm
+        cell = Workcell([WorkcellObject(f"b{n}", position=(x, y, 20.0)) for n, (x, y) in enumerate(
+            (x, y) for x in range(-450, 451, 100) for y in range(-450, 451, 100) if max(abs(x), abs(y)) > 150)])
+        world = CollisionWorld(robot, cell)
+        held = "b33"
+    else:
+        world, held = appendix, "block3"
     lower, upper = robot.limits
     rng = np.random.default_rng(7)
-    q = lower + (upper - lower) * rng.random((300, 5))
-    g = 30.0 * rng.random(300)
-    for attached in (None, "block3"):
+    n = 120 if dense else 300
+    q = lower + (upper - lower) * rng.random((n, 5))
+    g = 30.0 * rng.random(n)
+    for attached in (None, held):
         if attached:
-            appendix.attach(attached, Q[5])
-        layout = appendix.layout()
-        full = appendix.configurations(q, g)
+            world.workcell.set_pose(held, robot.tool_transform(Q[5])[:3, 3] - (0, 0, 8), (0, 0, 0, 1))
+            world.attach(attached, Q[5])
+        layout = world.layout()
+        full = world.configurations(q, g)
+        reference = every_pair(robot, layout, full)
+        listed = [{(c.a, c.b) for c in layout.contacts(f)} for f in full]
         single = np.array([layout.collides(f) for f in full])
-        every = np.array([bool(layout.contacts(f)) for f in full])
         batch = layout.collides_batch(full)
-        assert 20 < single.sum() < 280  # the sample meets both cases
-        assert np.array_equal(single, every)
-        assert np.array_equal(batch, every)
-        assert np.allclose(full[5], robot.configuration(q[5], g[5]))
-        assert np.allclose(appendix.configuration(q[5], g[5]), robot.configuration(q[5], g[5]))
+        assert 0.05 * n < single.sum() < 0.95 * n  # the sample meets both cases
+        assert listed == reference
+        assert np.array_equal(single, [bool(r) for r in reference])
+        assert np.array_equal(batch, single)
+    assert np.allclose(full[5], robot.configuration(q[5], g[5]))
+    assert np.allclose(world.configuration(q[5], g[5]), robot.configuration(q[5], g[5]))
 
 
 def test_step_bound_covers_the_motion_of_every_corner(robot, appendix):

@@ -187,6 +187,29 @@ class _Layout:
                                                    [i for i in range(n_robot) if not moving[i]],
                                                    world.tolerance_mm)
         self.reach = self._reach(world)
+        self._index_pairs(objects, attached, resting, floor, moving)
+
+    def _index_pairs(self, objects, attached, resting, floor, moving) -> None:
+        """Tables that let ``contacts`` narrow the pairs down to those whose bounds meet."""
+        index = {(i, j): k for k, (i, j, _) in enumerate(self.pairs)}
+        movers = [i for i, m in enumerate(moving) if m]
+        if self.attached_index is not None:
+            movers.append(self.attached_index)
+        self._always = np.array([k for k, (i, j, _) in enumerate(self.pairs)
+                                 if j not in resting and j != floor], dtype=np.int64)  # robot-robot and the like
+        self._movers = movers
+        spheres = []
+        for m in movers:
+            geometry = self.gm.geometryObjects[m].geometry
+            geometry.computeLocalAABB()
+            spheres.append((np.asarray(geometry.aabb_center, dtype=float).copy(), float(geometry.aabb_radius)))
+        self._spheres = spheres
+        self._object_pairs = np.array([[index.get((m, o), -1) for o in resting] for m in movers],
+                                      dtype=np.int64).reshape(len(movers), len(resting))
+        self._floor_pairs = np.array([index.get((m, floor), -1) for m in movers], dtype=np.int64)
+        rest = [o for o in objects if o.name != attached]
+        box = np.array([np.concatenate(o.bounds()) for o in rest]).reshape(len(rest), 6)
+        self._lo, self._hi = mm_to_m(box[:, :3]), mm_to_m(box[:, 3:])
 
     @staticmethod
     def _configure(gd: pin.GeometryData, tolerance_mm: float) -> None:
@@ -255,14 +278,28 @@ class _Layout:
         return m_to_mm(reach[world.arm_joint_ids])
 
     def contacts(self, full_q: np.ndarray) -> list[Contact]:
-        """Every per-configuration contact at Pinocchio configuration ``full_q``, deepest first."""
+        """Every per-configuration contact at Pinocchio configuration ``full_q``, deepest first.
+
+        Only pairs whose bounding sphere (the moving part) and box (the resting
+        object) meet, or that are never far apart (robot-robot), go to Coal.
+        """
         world = self._world
-        pin.computeCollisions(world.robot.model, world.data, self.gm, self.gd, full_q, False)
+        pin.updateGeometryPlacements(world.robot.model, world.data, self.gm, self.gd, full_q)
+        margin = mm_to_m(1.0)
+        candidates = [self._always]
+        for row, (m, (centre, radius)) in enumerate(zip(self._movers, self._spheres)):
+            c = self.gd.oMg[m].act(centre)
+            if c[2] - radius <= margin and self._floor_pairs[row] >= 0:
+                candidates.append(self._floor_pairs[row:row + 1])
+            if len(self._lo):
+                gap = np.linalg.norm(np.maximum(self._lo - c, 0.0) + np.maximum(c - self._hi, 0.0), axis=1)
+                near = self._object_pairs[row][gap <= radius + margin]
+                candidates.append(near[near >= 0])
         out = []
-        for k, (i, j, kind) in enumerate(self.pairs):
-            result = self.gd.collisionResults[k]
-            if result.isCollision():
-                depth = float(m_to_mm(-result.getContact(0).penetration_depth))
+        for k in np.concatenate(candidates).tolist():
+            if pin.computeCollision(self.gm, self.gd, k):
+                i, j, kind = self.pairs[k]
+                depth = float(m_to_mm(-self.gd.collisionResults[k].getContact(0).penetration_depth))
                 out.append(Contact(self.names[i], self.names[j], depth, kind))
         return sorted(out, key=lambda c: -c.depth_mm)
 
