@@ -11,9 +11,10 @@ two fingers (they meet when the gripper is closed empty), the robot base and
 the floor it stands on, and a gripped object and the fingers holding it.
 Pairs whose two members cannot move (the base, objects at rest, the floor)
 are checked once per layout; the rest per configuration, through Pinocchio's
-tree broadphase (measured on the blocks workcell: about 2x the per-pair loop;
-on 200 objects about 8x, see benchmarks/collision.py), and a sweep checks its
-sub-steps in batches in parallel.
+tree broadphase (measured, benchmarks/collision.py: 1.5-2x Pinocchio's loop
+over every pair on the blocks workcell, about 10x on 200 objects), and a
+sweep checks its sub-steps in parallel batches (another 1.3-2.5x). Contacts
+are listed only for the pairs whose bounds meet.
 
 A penetration up to ``CONTACT_TOLERANCE_MM`` (0.3 mm) is resting contact
 (a block on the floor or set on another block), not a collision: Coal is
