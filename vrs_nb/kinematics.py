@@ -155,9 +155,10 @@ class ClosedFormIK:
 
     def _unreachable(self, pose: Pose, reach: float, worst) -> Unreachable:
         if worst is None:
+            by = f"by {reach:.1f} mm" if reach >= 0.05 else f"(by {reach:.2g} mm)"
             return Unreachable(
                 f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}) mm with pitch {pose.pitch:.1f} deg "
-                f"is beyond reach by {reach:.1f} mm",
+                f"is beyond reach {by}",
                 pose=pose, reason="reach", distance_mm=reach)
         excess, j, value = worst
         g = self.geometry
