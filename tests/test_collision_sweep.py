@@ -136,3 +136,17 @@ def test_sweep_by_names_replays_gripping(robot, appendix_dir, appendix_path):
     assert cell["block3"].position == (350.0, 100.0, 20.0)
     with pytest.raises(ValueError, match="entries"):
         world.sweep(appendix_path.q, sim.gripper, sim.attached[:-1])
+
+
+def test_single_frame_and_standing_still(robot, appendix_dir, appendix_points):
+    world = CollisionWorld(robot, Workcell.load(appendix_dir))
+    q6 = appendix_points[5].q
+    assert world.sweep([q6], [19.9]) is None
+    hit = world.sweep([q6, q6, q6], [19.9, 19.9, 12.0])  # the fingers close into block3 in the last step
+    assert (hit.frame, hit.contact.b) == (2, "block3")
+    # finger_left (face at x_tool + opening / 2) is more than 0.3 mm into block3 (x <= 360) below this
+    touch = 2.0 * (360.0 - 0.3 - robot.tool_transform(q6)[0, 3])
+    assert touch - 4.0 <= hit.gripper_mm < touch  # each finger moves at most 2 mm between checks
+    assert 0.0 < hit.fraction < 1.0
+    lone = world.sweep([q6], [12.0])
+    assert (lone.frame, lone.fraction) == (0, 1.0)
