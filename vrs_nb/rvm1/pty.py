@@ -2,18 +2,19 @@
 through the operating system's tty layer exactly as it reaches the real
 robot's serial port.
 
-``PtyServer`` opens a pty pair (``os.openpty``), sets the slave's line to
-the controller's frame (raw, 9600 baud, 7 data bits, even parity, 2 stop
-bits) and answers on the master side from a thread. Clients open
-``server.device`` (e.g. ``/dev/pts/3``) with pyserial. There is no network
-listener.
+``PtyServer`` opens a pty pair (``os.openpty``), sets the line raw at the
+controller's baud rate and stop bits, and answers on the master side from a
+thread. Clients open ``server.device`` (e.g. ``/dev/pts/3``) with pyserial
+and the real frame (9600 baud, 7 data bits, even parity, 2 stop bits).
+There is no network listener.
 
 A Linux pty keeps the baud rate, the stop bits and the handshake flags a
 client sets, but forces 8 data bits without parity (the kernel's
 ``pty_set_termios``). The server therefore checks what it can: a line that
 arrives while the client's port is at another baud rate or stop-bit count is
 treated as the framing garbage a real UART would see (error mode II), and
-every byte is cut to 7 bits, as a 7-bit UART delivers it.
+every byte is cut to 7 bits, as a 7-bit UART delivers it. Only clients keep
+the slave open, so the server sees each one hang up (see ``_line_settings``).
 
 With ``realtime=True`` the server holds each command for as long as the
 controller's move takes, so the next command waits in the tty buffer as it
@@ -27,7 +28,6 @@ import re
 import select
 import termios
 import threading
-import time
 import tty
 from typing import Callable
 
@@ -35,6 +35,7 @@ from .controller import ERROR_COMMAND, TERMINATOR, VirtualController
 from .link import SerialSettings
 
 _POLL = 0.05  # [s] how often the serving thread looks at the stop flag
+_IDLE = 0.005  # [s] how often it looks at a line no client holds
 _END_OF_LINE = re.compile(rb"[\r\n]")
 
 
@@ -59,22 +60,25 @@ class PtyServer:
         self.on_line = on_line
         self.framing_errors = 0
         self._mask = (1 << settings.bytesize) - 1
-        self._master, self._slave = os.openpty()
-        self.device = os.ttyname(self._slave)
-        self._configure_slave()
+        self._master, slave = os.openpty()
+        self.device = os.ttyname(slave)
+        try:
+            self._configure(slave)
+        finally:
+            os.close(slave)  # only clients hold the slave: the master then sees them hang up
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, name=f"rvm1-pty {self.device}", daemon=True)
         self._started = False
 
-    def _configure_slave(self) -> None:
-        tty.setraw(self._slave)
-        iflag, oflag, cflag, lflag, _, _, cc = termios.tcgetattr(self._slave)
-        cflag = (cflag & ~(termios.CSIZE | termios.PARODD | termios.CSTOPB)) | termios.PARENB
-        cflag |= getattr(termios, f"CS{self.settings.bytesize}")
+    def _configure(self, slave: int) -> None:
+        """Raw line at the controller's baud rate and stop bits (data bits and parity do not stick on a pty)."""
+        tty.setraw(slave)
+        iflag, oflag, cflag, lflag, _, _, cc = termios.tcgetattr(slave)
+        cflag &= ~termios.CSTOPB
         if self.settings.stopbits == 2:
             cflag |= termios.CSTOPB
         speed = self._speed()
-        termios.tcsetattr(self._slave, termios.TCSANOW, [iflag, oflag, cflag, lflag, speed, speed, cc])
+        termios.tcsetattr(slave, termios.TCSANOW, [iflag | termios.IGNBRK, oflag, cflag, lflag, speed, speed, cc])
 
     def _speed(self) -> int:
         return getattr(termios, f"B{self.settings.baudrate}")
@@ -95,7 +99,7 @@ class PtyServer:
         """
         self._stop.set()
         if not self._started:
-            self._close_fds()
+            self._close_master()
         elif threading.current_thread() is not self._thread:
             self._thread.join()
 
@@ -106,12 +110,11 @@ class PtyServer:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def _close_fds(self) -> None:
-        for fd in (self._master, self._slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
+    def _close_master(self) -> None:
+        try:
+            os.close(self._master)
+        except OSError:
+            pass
 
     # -------------------------------------------------------------- serving
     def _serve(self) -> None:
@@ -123,8 +126,10 @@ class PtyServer:
                     continue
                 try:
                     data = os.read(self._master, 1024)
-                except OSError:  # no client has the slave open at this instant
-                    time.sleep(_POLL)
+                except OSError:  # no client has the line open
+                    pending = b""
+                    self._line_settings()
+                    self._stop.wait(_IDLE)
                     continue
                 pending += bytes(b & self._mask for b in data)
                 while not self._stop.is_set() and (m := _END_OF_LINE.search(pending)):
@@ -132,7 +137,26 @@ class PtyServer:
                     if line.strip():
                         self._answer(line.decode("ascii").strip())
         finally:
-            self._close_fds()
+            self._close_master()
+
+    def _line_settings(self) -> list:
+        """The settings a client has put on the line; sets IGNBRK again if it cleared it.
+
+        pyserial re-applies the whole frame when it opens the port. On a pty
+        the 7 data bits and the parity never stick, and when none of the
+        flags asked for changes, ``tcsetattr`` fails with EINVAL, so a second
+        open of the same pty would fail. IGNBRK (ignore a BREAK, which a pty
+        never carries) is a flag every pyserial open clears: set again after
+        each line and whenever the line is free, every open changes something.
+        """
+        fd = os.open(self.device, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        try:
+            attrs = termios.tcgetattr(fd)
+            if not attrs[0] & termios.IGNBRK:
+                termios.tcsetattr(fd, termios.TCSANOW, [attrs[0] | termios.IGNBRK] + attrs[1:])
+            return attrs
+        finally:
+            os.close(fd)
 
     def _answer(self, text: str) -> None:
         controller = self.controller
@@ -158,6 +182,6 @@ class PtyServer:
             self.on_line(text, reply)
 
     def _frame_matches(self) -> bool:
-        _, _, cflag, _, ispeed, ospeed, _ = termios.tcgetattr(self._slave)
+        _, _, cflag, _, ispeed, ospeed, _ = self._line_settings()
         two_stop_bits = bool(cflag & termios.CSTOPB)
         return ispeed == ospeed == self._speed() and two_stop_bits == (self.settings.stopbits == 2)

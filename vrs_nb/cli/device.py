@@ -1,0 +1,202 @@
+"""``vrs bas``, ``vrs program``, ``vrs replay``, ``vrs emulate``, ``vrs send``: the real RV-M1.
+
+From a path to the robot: write the thesis's rvm1.bas or a plain Movemaster
+program from a points.pts, replay a program on the virtual controller,
+serve the virtual controller on a pseudo-terminal, and send a program over
+the serial port — only after it passed its rehearsal (simulation and dry
+run), unless forced.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import number
+
+
+def register(sub) -> None:
+    bas = sub.add_parser("bas", help="write the rvm1.bas device control file of a points.pts")
+    bas.add_argument("points", metavar="POINTS.pts", help="path points file")
+    bas.add_argument("-o", "--output", metavar="FILE", help="write here (default: print it)")
+    bas.add_argument("--port", default="COM2", help="DOS port of the OPEN line (default COM2)")
+    bas.add_argument("--numbered", action="store_true", help="prefix GW-BASIC line numbers 10, 20, ...")
+    bas.add_argument("--tool-length", action="store_true", help="print TL (the URDF's tool length) first")
+    _frame_options(bas)
+    bas.set_defaults(func=_bas)
+
+    program = sub.add_parser("program", help="write the Movemaster program of a points.pts, one command a line")
+    program.add_argument("points", metavar="POINTS.pts", help="path points file")
+    program.add_argument("-o", "--output", metavar="FILE", help="write here (default: print it)")
+    program.add_argument("--no-tool-length", action="store_true", help="leave out the leading TL line")
+    _frame_options(program)
+    program.set_defaults(func=_program)
+
+    replay = sub.add_parser("replay", help="run a program (or rvm1.bas) on the virtual controller")
+    replay.add_argument("file", metavar="FILE", help="program file, or a .bas device control file")
+    _frame_options(replay)
+    replay.set_defaults(func=_replay)
+
+    emulate = sub.add_parser("emulate", help="serve the virtual controller on a pseudo-terminal until Ctrl-C")
+    emulate.add_argument("--realtime", action="store_true", help="take as long as the moves take")
+    emulate.add_argument("--quiet", action="store_true", help="do not print the traffic")
+    emulate.set_defaults(func=_emulate)
+
+    send = sub.add_parser("send", help="rehearse a program, then send it to the robot's serial port")
+    send.add_argument("file", metavar="FILE", help="program file, or a .bas device control file")
+    send.add_argument("--port", metavar="DEVICE", help="serial device, e.g. /dev/ttyUSB0 (not needed with --dry-run)")
+    send.add_argument("--dry-run", action="store_true", help="only rehearse: simulate and dry-run, send nothing")
+    send.add_argument("--force", action="store_true", help="send even if the rehearsal fails")
+    send.add_argument("--workcell", type=Path, metavar="DIR", help="check collisions against this workcell")
+    send.add_argument("--baud", type=int, default=9600, help="baud rate (default 9600)")
+    send.add_argument("--terminator", choices=("CR", "LF", "CRLF"), default="CR",
+                      help="sent after each command (default CR)")
+    send.add_argument("--handshake", choices=("rtscts", "xonxoff", "none"), default="rtscts",
+                      help="flow control (default rtscts)")
+    send.add_argument("--timeout", type=number, default=2.0, metavar="S",
+                      help="seconds to wait for a reply beyond a move's time (default 2)")
+    send.add_argument("--tolerance-mm", type=number, default=1.0, metavar="MM",
+                      help="how far WH may be from the simulated pose (default 1 mm)")
+    send.add_argument("--tolerance-deg", type=number, default=1.0, metavar="DEG",
+                      help="how far WH's pitch and roll may be off (default 1 deg)")
+    _frame_options(send)
+    send.set_defaults(func=_send)
+
+
+def _frame_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--frame-z", type=number, default=0.0, metavar="MM",
+                        help="height of the controller frame's origin in the workcell (default 0)")
+    parser.add_argument("--frame-yaw", type=number, default=0.0, metavar="DEG",
+                        help="turn of the controller's X axis from the workcell's (default 0)")
+
+
+def _frame(args: argparse.Namespace):
+    from ..rvm1.frames import ControllerFrame
+
+    return ControllerFrame(z=args.frame_z, yaw=args.frame_yaw)
+
+
+def _bas(args: argparse.Namespace) -> int:
+    from ..formats.bas import BasPort, bas_text, write_bas
+    from ..formats.points import read_points
+    from ..robot import RVM1
+    from ..rvm1.program import program_from_points
+
+    robot = RVM1()
+    points = read_points(args.points, robot)
+    port = BasPort(port=args.port)
+    options = dict(frame=_frame(args), tool_length=args.tool_length)
+    if args.output:
+        write_bas(args.output, points, robot, port=port, numbered=args.numbered, **options)
+        print(f"wrote {args.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(bas_text(program_from_points(points, robot, **options), port, args.numbered))
+    return 0
+
+
+def _program(args: argparse.Namespace) -> int:
+    from ..formats.points import read_points
+    from ..robot import RVM1
+    from ..rvm1.program import program_from_points, program_text, write_program
+
+    robot = RVM1()
+    program = program_from_points(read_points(args.points, robot), robot, frame=_frame(args),
+                                  tool_length=not args.no_tool_length)
+    header = f"Movemaster program of {Path(args.points).name} (vrs program)"
+    if args.output:
+        write_program(args.output, program, header)
+        print(f"wrote {args.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(program_text(program, header))
+    return 0
+
+
+def _read_commands(path: str):
+    from ..formats.bas import read_bas
+    from ..rvm1.program import read_program
+
+    return read_bas(path).commands if Path(path).suffix.lower() == ".bas" else read_program(path)
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from ..exceptions import ControllerError
+    from ..robot import RVM1
+    from ..rvm1.controller import VirtualController, format_pose
+
+    program = _read_commands(args.file)
+    controller = VirtualController(RVM1(), frame=_frame(args))
+    try:
+        for cmd in program:
+            controller.run([cmd])
+            step = controller.steps[-1]
+            if cmd.name == "PD" or cmd.moves_arm:
+                print(f"line {cmd.line:>4}  {str(cmd):<42} {format_pose(step.pose)}  t {step.end:7.2f} s")
+    except ControllerError:
+        print(f"WH {controller.receive('WH')}")
+        raise
+    print(f"WH {controller.receive('WH')}")
+    print(f"commands: {len(program)}, time: {controller.time:.2f} s")
+    return 0
+
+
+def _emulate(args: argparse.Namespace) -> int:
+    import threading
+
+    from ..robot import RVM1
+    from ..rvm1.controller import VirtualController
+    from ..rvm1.pty import PtyServer
+
+    def log(text: str, reply: str | None) -> None:
+        print(f"> {text}" + (f"\n< {reply}" if reply is not None else ""), flush=True)
+
+    server = PtyServer(VirtualController(RVM1()), realtime=args.realtime, on_line=None if args.quiet else log)
+    with server:
+        print(server.device, flush=True)
+        try:
+            threading.Event().wait()
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def _send(args: argparse.Namespace) -> int:
+    from ..exceptions import FileFormatError, WorkcellError
+    from ..robot import RVM1
+    from ..rvm1.controller import format_pose
+    from ..rvm1.link import Link, SerialSettings
+    from ..rvm1.rehearsal import rehearse
+    from ..workcell import Workcell
+    from . import UsageError
+
+    if not args.dry_run and not args.port:
+        raise UsageError("vrs send: --port DEVICE is needed unless --dry-run")
+    try:
+        settings = SerialSettings(baudrate=args.baud, terminator=args.terminator, handshake=args.handshake,
+                                  timeout=args.timeout)
+    except ValueError as exc:
+        raise UsageError(f"vrs send: {exc}") from None
+    robot = RVM1()
+    program = _read_commands(args.file)
+    workcell = None
+    if args.workcell is not None:
+        try:
+            workcell = Workcell.load(args.workcell)
+        except WorkcellError as exc:
+            raise FileFormatError(args.workcell / "workcell.obj", None, str(exc)) from None
+    rehearsal = rehearse(program, robot, workcell=workcell, frame=_frame(args))
+    checks = "limits, dry run" + (", collisions" if workcell is not None else "")
+    print(f"rehearsal ({checks}): {len(program)} commands, {rehearsal.trajectory.t[-1]:.2f} s: "
+          + ("ok" if rehearsal.ok else f"{len(rehearsal.problems)} problem(s)"))
+    for line, detail in sorted(rehearsal.problems, key=lambda p: p[0] or 0):
+        print(f"  line {line}: {detail}" if line is not None else f"  {detail}")
+    if args.dry_run:
+        return 0 if rehearsal.ok else 1
+    with Link(args.port, settings) as link:
+        sent = link.send_program(rehearsal, force=args.force, tolerance_mm=args.tolerance_mm,
+                                 tolerance_deg=args.tolerance_deg)
+    for item in sent:
+        if item.pose is not None:
+            print(f"line {item.line:>4}  {str(item.command):<42} WH {format_pose(item.pose)}")
+    print(f"sent {len(sent)} commands to {args.port}")
+    return 0
