@@ -196,8 +196,9 @@ class _Layout:
         movers = [i for i, m in enumerate(moving) if m]
         if self.attached_index is not None:
             movers.append(self.attached_index)
-        self._always = np.array([k for k, (i, j, _) in enumerate(self.pairs)
-                                 if j not in resting and j != floor], dtype=np.int64)  # robot-robot and the like
+        still = {*resting, floor}
+        self._always = np.array([k for k, (i, j, _) in enumerate(self.pairs) if j not in still],
+                                dtype=np.int64)  # robot-robot, held object-robot: always near
         self._movers = movers
         spheres = []
         for m in movers:
