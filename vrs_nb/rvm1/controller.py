@@ -18,6 +18,8 @@ Behaviour the public drivers leave open, fixed here (see ``docs/RVM1.md``):
   in error mode II (``ER`` answers 2); until ``RS`` it only answers ``ER``,
   ``WH`` and ``PR`` and ignores every other command (no motion).
 - Replies end in CR LF; poses print as ``+350.0,+100.0,+121.0,-90.0,+74.1``.
+- At power-on: the arm at the origin (as after ``NT``), the hand closed,
+  ``SP 4, H`` (``POWER_ON_SPEED``), ``TL`` the URDF's tool length.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import numpy as np
 from ..exceptions import CommandError, ControllerError, JointLimitError, Unreachable
 from ..planner import TIME_TO_FULL_SPEED, speed_scale
 from ..pose import Pose
-from ..units import deg_to_rad
+from ..units import deg_to_rad, m_to_mm
 from .commands import Command, parse_command
 from .frames import ControllerFrame, controller_kinematics, tool_length_mm
 
@@ -130,13 +132,13 @@ class VirtualController:
         self.position_number: int | None = None  # last position moved to by number (IP/DP)
         self.error_code = ERROR_NONE
         self.error_detail: str | None = None
-        self.error_line: int | None = None
         self.time = 0.0
         self.received: list[str] = []  # every line that came in, as it came
         self.refused: list[Command] = []  # commands ignored in error mode
         self.steps: list[Step] = []
         finger = robot.model.getJointId("finger_left")
-        self._finger_rate = 2.0 * 1000.0 * float(robot.model.velocityLimit[robot.model.idx_vs[finger]])
+        # [mm/s] both fingers move: the opening changes at twice one finger's speed
+        self._finger_rate = 2.0 * float(m_to_mm(robot.model.velocityLimit[robot.model.idx_vs[finger]]))
         self._samples_t = [0.0]
         self._samples_q = [self.q.copy()]
         self._samples_g = [self.gripper]
@@ -168,7 +170,7 @@ class VirtualController:
         try:
             reply, pose = getattr(self, f"_do_{cmd.name.lower()}")(cmd, index)
         except _Refused as exc:
-            self.enter_error_mode(ERROR_COMMAND, str(exc), cmd.line)
+            self.enter_error_mode(ERROR_COMMAND, str(exc))
             return None
         self.steps.append(Step(index, cmd.line, cmd, reply, start, self.time, self.q.copy(),
                                pose if pose is not None else self.where(), self.gripper))
@@ -188,11 +190,10 @@ class VirtualController:
                 raise ControllerError(self.error_code, cmd.line, str(cmd), self.error_detail)
         return self.steps[first:]
 
-    def enter_error_mode(self, code: int, detail: str, line: int | None = None) -> None:
+    def enter_error_mode(self, code: int, detail: str) -> None:
         """Stop accepting commands until ``RS`` (1: hardware, 2: command or position)."""
         self.error_code = code
         self.error_detail = detail
-        self.error_line = line
 
     def where(self) -> Pose:
         """Current tool pose in the controller frame [mm, deg]."""
@@ -317,7 +318,7 @@ class VirtualController:
         return str(self.error_code), None
 
     def _do_rs(self, cmd, index):
-        self.error_code, self.error_detail, self.error_line = ERROR_NONE, None, None
+        self.error_code, self.error_detail = ERROR_NONE, None
         return None, None
 
     # ------------------------------------------------------------- helpers
