@@ -104,6 +104,16 @@ def test_terminators_and_handshakes(robot, terminator, handshake):
     assert controller.received == ["PD 1, 0.0, 589.0, 300.0, 0.0, 0.0", "ER", "SP 9, H", "ER", "MO 1, O", "ER", "WH"]
 
 
+def test_realtime_server_answers_when_the_move_is_done(robot):
+    import time
+
+    with PtyServer(VirtualController(robot), realtime=True) as server, Link(server.device, FAST) as link:
+        link.checked(parse_command("SP 9, H"))
+        start = time.monotonic()
+        link.checked(parse_command("MJ 6, 0, 0, 0, 0"), extra_time=0.5)  # 0.2 s at SP 9, H
+        assert time.monotonic() - start >= 0.2
+
+
 # ------------------------------------------------------------------ faults
 class _FaultAfterMoves(VirtualController):
     """A controller that misbehaves from its ``FAULT_AT``-th arm move on."""
