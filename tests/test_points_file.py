@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from appendix_data import points_rows
+from vrs_nb import fileio
 from vrs_nb.controlpoints import ControlPoint
 from vrs_nb.exceptions import FileFormatError
-from vrs_nb.formats import points as points_format
 from vrs_nb.formats.points import read_points, write_points
 
 HEADER = "POINT\tVEL\tACC\tWAIST\tSHOULDER\tELBOW\tPITCH\tROLL\tGRIPPER"
@@ -139,7 +139,7 @@ def test_write_is_atomic(tmp_path, monkeypatch, appendix_dir, robot):
     def broken_replace(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr(points_format.os, "replace", broken_replace)
+    monkeypatch.setattr(fileio.os, "replace", broken_replace)
     with pytest.raises(OSError, match="disk full"):
         write_points(out, points)
     assert out.read_bytes() == original  # the old file is untouched

@@ -41,7 +41,6 @@ Lengths [mm] at the interface, [m] inside Coal and Pinocchio.
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from typing import Sequence

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Iterable
 
 from ..exceptions import FileFormatError, WorkcellError
-from .points import write_text_atomic
+from ..fileio import write_text_atomic
 
 FIELDS = ("X", "Y", "Z", "DX", "DY", "DZ", "INTENSITY")
 

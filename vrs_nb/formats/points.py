@@ -23,8 +23,6 @@ value is taken as the limit itself.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Iterable
 
@@ -32,6 +30,7 @@ import numpy as np
 
 from ..controlpoints import ACC_RANGE, VEL_RANGE, ControlPoint
 from ..exceptions import FileFormatError, JointLimitError
+from ..fileio import write_text_atomic
 from ..kinematics import JOINTS
 
 DEFAULT_TITLE = "PATH POINTS FILE points.pts"
@@ -136,27 +135,9 @@ def write_points(path, points: Iterable[ControlPoint], title: str = DEFAULT_TITL
         if extended:
             fields.append(_CODE[(p.straight, p.stop)])
         out.append("\t".join(fields))
-    write_text_atomic(path, "\n".join(out) + "\n")
+    write_text_atomic(path, "\n".join(out) + "\n", encoding="ascii")
 
 
 def _fixed(value: float, decimals: int) -> str:
     text = f"{value:.{decimals}f}"
     return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.000"
-
-
-def write_text_atomic(path, text: str, encoding: str = "ascii") -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding=encoding, newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise

@@ -15,14 +15,13 @@ defaults to 0. Reading is all-or-nothing: a bad line raises
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..controlpoints import ControlPoint
 from ..exceptions import ControlPointError, FileFormatError
+from ..fileio import write_text_atomic
 from ..task import Grasp, Home, PutAt, PutOn, TaskList, TaughtPoint
 from ..units import deg_to_rad
 
@@ -53,15 +52,7 @@ def format_tasks(tasks, title: str | None = None) -> str:
 
 def write_tasks(path: str | Path, tasks, title: str | None = None) -> None:
     """Write a task file atomically."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as out:
-            out.write(format_tasks(tasks, title))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(path, format_tasks(tasks, title))
 
 
 def _parse_line(words: list[str], path, line: int):

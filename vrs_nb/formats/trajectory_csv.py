@@ -14,7 +14,7 @@ import io
 import numpy as np
 
 from ..kinematics import JOINTS
-from .points import write_text_atomic
+from ..fileio import write_text_atomic
 
 HEADER = ("t", *JOINTS, "gripper", "x", "y", "z", "pitch_deg", "roll_deg", "target")
 _FORMAT = ["%.6f"] + ["%.9f"] * 5 + ["%.4f"] * 6 + ["%d"]

@@ -31,7 +31,7 @@ from typing import Iterable
 
 from ..exceptions import FileFormatError, WorkcellError
 from ..workcell import DEFAULT_SIZE, WorkcellObject
-from .points import write_text_atomic
+from ..fileio import write_text_atomic
 
 TITLE = "WORKCELL OBJECT FILE workcell.obj"
 _TITLE_WORDS = ["WORKCELL", "OBJECT", "FILE"]
