@@ -11,6 +11,7 @@ import pytest
 
 from appendix_data import pd_lines
 from vrs_nb.cli import main
+from vrs_nb.rvm1.commands import parse_command
 from vrs_nb.rvm1.controller import VirtualController
 from vrs_nb.rvm1.link import Link, SerialSettings
 from vrs_nb.rvm1.pty import PtyServer
@@ -113,7 +114,7 @@ def test_emulate_serves_until_ctrl_c():
         device = proc.stdout.readline().strip()
         assert re.fullmatch(r"/dev/pts/\d+", device)
         with Link(device, SerialSettings(timeout=5.0)) as link:
-            link.transact(__import__("vrs_nb.rvm1.commands", fromlist=["parse_command"]).parse_command("OG"))
+            link.transact(parse_command("OG"))
             assert str(link.where()) == "0 589 300 0 0"
         assert proc.stdout.readline().strip() == "> OG"
     finally:

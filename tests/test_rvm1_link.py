@@ -10,7 +10,6 @@ import os
 import termios
 
 import pytest
-import serial
 
 from vrs_nb.exceptions import ControllerError, FileFormatError, LinkError, ProgramRejected
 from vrs_nb.formats.bas import read_bas
@@ -247,4 +246,3 @@ def test_settings_are_checked():
     for bad in (dict(terminator="CRCR"), dict(handshake="dtr"), dict(timeout=0)):
         with pytest.raises(ValueError):
             SerialSettings(**bad)
-    assert isinstance(serial.Serial, type)
