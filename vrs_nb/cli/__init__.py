@@ -56,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     except FileFormatError as exc:
         print(f"vrs: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # `vrs ... | head`: the reader has gone, nothing to report
+        sys.stderr.close()
+        return 141
     except OSError as exc:
         print(f"vrs: {exc}", file=sys.stderr)
         return 2

@@ -31,7 +31,8 @@ from typing import Iterable, Sequence
 from ..exceptions import CommandError, FileFormatError
 from ..rvm1.commands import Command, parse_command
 from ..rvm1.frames import ControllerFrame
-from ..rvm1.program import program_from_points, write_text_atomic
+from ..fileio import write_text_atomic
+from ..rvm1.program import program_from_points
 
 PARITIES = ("N", "E", "O", "S", "M")  # none, even, odd, space, mark: GW-BASIC's letters
 
@@ -97,7 +98,7 @@ def write_bas(path: str | Path, points: Sequence, robot, *, port: BasPort = BasP
         numbered: prefix GW-BASIC line numbers.
     """
     commands = program_from_points(points, robot, frame=frame, tool_length=tool_length)
-    write_text_atomic(path, bas_text(commands, port, numbered), newline="")
+    write_text_atomic(path, bas_text(commands, port, numbered), encoding="ascii", newline="")
 
 
 def parse_bas(text: str, source: str | Path = "<rvm1.bas>") -> BasFile:

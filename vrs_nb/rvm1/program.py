@@ -24,11 +24,10 @@ line whenever the speed setting changes. Decisions (see ``docs/RVM1.md``):
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Iterable, Sequence
 
+from ..fileio import write_text_atomic
 from ..exceptions import CommandError, FileFormatError, VRSError
 from .commands import MAX_POSITION, Command, command, parse_command
 from .controller import ACCELERATION
@@ -123,17 +122,5 @@ def program_text(commands: Iterable[Command], header: str | None = None) -> str:
 
 def write_program(path: str | Path, commands: Iterable[Command], header: str | None = None) -> None:
     """Write a program file atomically (see ``program_text``)."""
-    write_text_atomic(path, program_text(commands, header))
+    write_text_atomic(path, program_text(commands, header), encoding="ascii")
 
-
-def write_text_atomic(path: str | Path, text: str, newline: str = "\n") -> None:
-    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="ascii", newline=newline) as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
