@@ -1,0 +1,188 @@
+"""Small building blocks shared by the VRS panels: buttons, step rows, the status line, colours.
+
+Every panel button runs one call through ``Actions``: a refused action (a
+joint limit, an object off the table, an unknown file) never raises into the
+notebook; its reason goes to the session's status line (``session.message``),
+as the thesis's VRS reports everything on screen. The thesis's colour scale
+is 0..15 per component (§4.2.4, WorldToolKit's sixteen values); the workcell
+keeps 0..1, so the panels convert here, in one place.
+"""
+
+from __future__ import annotations
+
+import html
+from typing import Callable, Sequence
+
+import ipywidgets as widgets
+
+from ..exceptions import VRSError
+
+REFUSALS = (VRSError, ValueError, KeyError, IndexError, OSError)
+COLOUR_LEVELS = 16  # WorldToolKit: 0..15 per component
+BUTTON_WIDTH = "64px"
+WIDE_BUTTON = "150px"
+
+
+class Actions:
+    """Runs a panel's actions; a refused one puts its reason on the status line.
+
+    A later action of the same panel that succeeds clears the reason it put
+    there (so a corrected mistake does not keep its error on screen), but
+    leaves any other message (a jog's stop reason, a compute's collision report).
+    """
+
+    def __init__(self, session):
+        self.session = session
+        self._shown_error: str | None = None
+
+    def run(self, action: Callable[[], object]) -> object:
+        """Call ``action()``; return its result, or None if it was refused."""
+        try:
+            result = action()
+        except REFUSALS as exc:
+            text = str(exc.args[0]) if isinstance(exc, KeyError) and exc.args else str(exc)
+            self._shown_error = text
+            self.session.message = text
+            return None
+        if self._shown_error is not None and self.session.message == self._shown_error:
+            self.session.message = ""
+        self._shown_error = None
+        return result
+
+    def button(self, description: str, action: Callable[[], object], tooltip: str = "",
+               width: str = BUTTON_WIDTH, style: str = "") -> widgets.Button:
+        """A button whose click runs ``action()`` through ``run``."""
+        button = widgets.Button(description=description, tooltip=tooltip or description,
+                                button_style=style, layout=widgets.Layout(width=width))
+        button.on_click(lambda _b: self.run(action))
+        return button
+
+
+def row(*children, **layout) -> widgets.HBox:
+    """Widgets side by side (wrapping when the panel is narrow)."""
+    return widgets.HBox(list(children), layout=widgets.Layout(flex_flow="row wrap", align_items="center",
+                                                              **layout))
+
+
+def title(text: str) -> widgets.HTML:
+    """A small bold heading inside a panel."""
+    return widgets.HTML(f"<b>{text}</b>", layout=widgets.Layout(margin="6px 0 0 0"))
+
+
+def label(text: str, width: str = "70px") -> widgets.Label:
+    return widgets.Label(text, layout=widgets.Layout(width=width))
+
+
+def steps_input(tooltip: str) -> widgets.BoundedIntText:
+    """How many steps one click takes: the thesis's continuous jog ("moves until pressed
+    again") as a number of repeated steps."""
+    return widgets.BoundedIntText(value=1, min=1, max=3600, description="steps", tooltip=tooltip,
+                                  layout=widgets.Layout(width="150px"),
+                                  style={"description_width": "40px"})
+
+
+def stepper(actions: Actions, name: str, coarse: float, fine: float, unit: str,
+            step: Callable[[float], object], name_width: str = "70px") -> widgets.HBox:
+    """The thesis's four buttons for one quantity: minus, fine minus, fine plus, plus.
+
+    ``step(amount)`` is called with the signed step [unit].
+    """
+    def make(amount: float) -> widgets.Button:
+        text = f"{amount:+g}{unit}".replace("-", "\u2212")
+        return actions.button(text, lambda: step(amount), tooltip=f"{name} {text}")
+
+    return row(label(name, name_width), make(-coarse), make(-fine), make(fine), make(coarse))
+
+
+def to_levels(rgb: Sequence[float]) -> tuple[int, int, int]:
+    """A colour 0..1 per component on the thesis's 0..15 scale."""
+    return tuple(int(round(float(c) * (COLOUR_LEVELS - 1))) for c in rgb[:3])
+
+
+def from_levels(levels: Sequence[int]) -> tuple[float, float, float]:
+    """A colour on the 0..15 scale as 0..1 per component (exact for the thesis's values)."""
+    return tuple(int(v) / (COLOUR_LEVELS - 1) for v in levels[:3])
+
+
+def stepped_level(level: int, delta: int) -> int:
+    """``level + delta`` on the 0..15 scale, wrapping: plus past 15 gives 0 (§4.2.4), minus below 0 gives 15."""
+    return (int(level) + int(delta)) % COLOUR_LEVELS
+
+
+class ColourEditor:
+    """Red, green and blue on the 0..15 scale, each with minus and plus buttons.
+
+    ``read()`` gives the colour now (0..1), ``write(rgb)`` applies one (0..1).
+    """
+
+    COMPONENTS = ("red", "green", "blue")
+
+    def __init__(self, actions: Actions, read: Callable[[], Sequence[float] | None],
+                 write: Callable[[tuple[float, float, float]], object]):
+        self._read, self._write = read, write
+        self._values = [widgets.Label("-", layout=widgets.Layout(width="28px")) for _ in self.COMPONENTS]
+        rows = []
+        for k, name in enumerate(self.COMPONENTS):
+            rows.append(row(label(name, "50px"),
+                            actions.button("\u2212", lambda k=k: self.step(k, -1), tooltip=f"{name} minus 1",
+                                           width="36px"),
+                            self._values[k],
+                            actions.button("+", lambda k=k: self.step(k, +1), tooltip=f"{name} plus 1",
+                                           width="36px")))
+        self.swatch = widgets.HTML(layout=widgets.Layout(width="40px"))
+        self.widget = widgets.HBox([widgets.VBox(rows), self.swatch], layout=widgets.Layout(align_items="center"))
+        self.refresh()
+
+    def step(self, component: int, delta: int) -> None:
+        """Change one component by ``delta`` on the 0..15 scale (wrapping)."""
+        current = self._read()
+        if current is None:
+            raise ValueError("pick a workcell object first")
+        levels = list(to_levels(current))
+        levels[component] = stepped_level(levels[component], delta)
+        self._write(from_levels(levels))
+        self.refresh()
+
+    def refresh(self) -> None:
+        current = self._read()
+        if current is None:
+            for value in self._values:
+                value.value = "-"
+            self.swatch.value = ""
+            return
+        levels = to_levels(current)
+        for value, level in zip(self._values, levels):
+            value.value = str(level)
+        css = "rgb({},{},{})".format(*(int(round(255 * float(c))) for c in current[:3]))
+        self.swatch.value = (f'<div style="width:32px;height:32px;border:1px solid #888;'
+                             f'background:{css}" title="{levels}"></div>')
+
+
+class StatusLine:
+    """The session's message line (jog stop reasons, collisions, refused actions)."""
+
+    def __init__(self, session):
+        self.session = session
+        self.widget = widgets.HTML(layout=widgets.Layout(min_height="1.6em"))
+        session.observe(self._show, names=["message"])
+        self._show()
+
+    def _show(self, _change=None) -> None:
+        text = self.session.message
+        self.widget.value = (f'<span style="color:#a00000">{html.escape(text)}</span>' if text else "")
+
+
+def set_background(session, scene, rgb: Sequence[float]) -> None:
+    """The background colour (r, g, b) 0..1: kept in the workcell, drawn by the scene.
+
+    The session has no method for it yet (see the ui report); the workcell
+    validates the value, the scene redraws it.
+    """
+    session.workcell.background = rgb
+    scene.set_background(session.workcell.background)
+
+
+def set_ambient(session, scene, level: float) -> None:
+    """The ambient light level 0..1, kept in the workcell and drawn by the scene."""
+    session.workcell.ambient = level
+    scene.set_ambient(session.workcell.ambient)

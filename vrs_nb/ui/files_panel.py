@@ -1,0 +1,151 @@
+"""The file input/output subsystem panel (thesis §4.2.6, §5.2.6-5.2.7): read and write the VRS files.
+
+POINTS READ / WRITE (points.pts: the control points of the computed
+program), WORKCELL READ / WRITE (workcell.obj with lights.lts beside it: the
+initial positions, orientations and colours of the objects), RV-M1 WRITE
+(rvm1.bas, the BASIC program for the real robot), the task file (READ /
+WRITE) and an HTML export of the scene and its movie that opens offline.
+The thesis used fixed names to spare the keyboard; here each is a text box
+that starts with the thesis's name inside the workcell folder. Every write
+is atomic (the formats write a temporary file, then rename it).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import ipywidgets as widgets
+
+from ..workcell import WORKCELL_FILE, Workcell
+from .controls import Actions, StatusLine, row, title
+
+POINTS_FILE, BAS_FILE, HTML_FILE, TASK_FILE = "points.pts", "rvm1.bas", "vrs.html", "program.task"
+
+
+class FilesPanel:
+    """File buttons for ``session``; the HTML export writes ``scene`` as ``view`` looks at it.
+
+    ``movie()`` returns the loaded movie (loading the computed run's) or None,
+    so that the export carries the movie.
+
+    Attributes:
+        widget: the panel; folder: the folder relative names are read from and written to;
+        points, workcell, bas, tasks, html: the file name boxes; done: what the last action did.
+    """
+
+    def __init__(self, session, scene, view, movie: Callable[[], object | None]):
+        self.session, self.scene, self.view, self._movie = session, scene, view, movie
+        act = self.actions = Actions(session)
+        folder = session.workcell.folder
+        task_files = sorted(Path(folder).glob("*.task")) if folder is not None else []
+        self.folder = _text("folder", str(folder) if folder is not None else ".", "460px")
+        self.points = _text("points", POINTS_FILE)
+        self.workcell = _text("workcell", WORKCELL_FILE)
+        self.bas = _text("RV-M1", BAS_FILE)
+        self.tasks = _text("task file", task_files[0].name if len(task_files) == 1 else TASK_FILE)
+        self.html = _text("HTML", HTML_FILE)
+        self.done = widgets.HTML()
+
+        def buttons(*pairs):
+            return [act.button(text, action, tip, width="82px") for text, action, tip in pairs]
+
+        self.status = StatusLine(session)
+        self.widget = widgets.VBox([
+            title("files"), self.folder,
+            row(self.points, *buttons(("READ", self.read_points, "POINTS READ: the program becomes these points"),
+                                      ("WRITE", self.write_points, "POINTS WRITE: the computed control points"))),
+            row(self.workcell, *buttons(("READ", self.read_workcell,
+                                         "WORKCELL READ: stored positions, orientations and colours"),
+                                        ("WRITE", self.write_workcell,
+                                         "WORKCELL WRITE: the initial layout, colours and lights"))),
+            row(self.bas, *buttons(("WRITE", self.write_bas, "RV-M1 WRITE: the BASIC program for the real arm"))),
+            row(self.tasks, *buttons(("READ", self.read_tasks, "the program becomes this task file"),
+                                     ("WRITE", self.write_tasks, "write the program as a task file"))),
+            row(self.html, *buttons(("EXPORT", self.export_html, "the scene and its movie as one offline page"))),
+            self.done, self.status.widget,
+        ])
+
+    def path(self, box: widgets.Text) -> Path:
+        """The file a name box means: absolute as typed, or inside the folder."""
+        name = Path(box.value.strip()).expanduser()
+        if not box.value.strip():
+            raise ValueError(f"the {box.description} file name is empty")
+        return name if name.is_absolute() else Path(self.folder.value.strip() or ".").expanduser() / name
+
+    # ------------------------------------------------------------ actions
+    def read_points(self) -> Path:
+        path = self.path(self.points)
+        self.session.read_points(path)
+        return self._did(f"read {len(self.session.tasks)} control points from", path)
+
+    def write_points(self) -> Path:
+        path = self.path(self.points)
+        self.session.write_points(path)
+        return self._did(f"wrote {len(self.session.run.points)} control points to", path)
+
+    def read_workcell(self) -> Path:
+        """WORKCELL READ: the objects take the file's positions, rotations and colours; the lights too.
+
+        The session has no method for it yet (see the ui report): the file is
+        loaded whole first, so a bad file or an object the session does not
+        have changes nothing; then each object is moved, turned and coloured.
+        """
+        path = self._workcell_path()
+        stored = Workcell.load(path.parent, table=self.session.workcell.table)
+        unknown = [obj.name for obj in stored if obj.name not in self.session.workcell]
+        if unknown:
+            raise ValueError(f"{path}: objects this workcell does not have: {', '.join(unknown)}")
+        for obj in stored:
+            self.session.move_object(obj.name, obj.position)
+            self.session.rotate_object(obj.name, obj.rz)
+            self.session.set_color(obj.name, obj.color)
+        self.session.workcell.lights = stored.lights
+        self.scene.set_lights(stored.lights)
+        return self._did(f"read {len(stored)} objects from", path)
+
+    def write_workcell(self) -> Path:
+        path = self._workcell_path()
+        self.session.write_workcell(path.parent)
+        return self._did("wrote the initial layout (and lights.lts) to", path)
+
+    def write_bas(self) -> Path:
+        path = self.path(self.bas)
+        self.session.write_bas(path)
+        return self._did("wrote the RV-M1 program to", path)
+
+    def read_tasks(self) -> Path:
+        path = self.path(self.tasks)
+        self.session.read_tasks(path)
+        return self._did(f"read {len(self.session.tasks)} tasks from", path)
+
+    def write_tasks(self) -> Path:
+        path = self.path(self.tasks)
+        self.session.write_tasks(path)
+        return self._did(f"wrote {len(self.session.tasks)} tasks to", path)
+
+    def export_html(self) -> Path:
+        """The scene, as the view looks at it, with the movie of the computed run (if any)."""
+        path = self.path(self.html)
+        if self.session.run is not None:
+            self._movie()
+        self.scene.export_html(path, camera=self.view.camera_pose, frame=self.session.frame)
+        return self._did("exported the scene" + (" and its movie" if self.session.run is not None else "") + " to",
+                         path)
+
+    # ------------------------------------------------------------ helpers
+    def _workcell_path(self) -> Path:
+        path = self.path(self.workcell)
+        if path.name != WORKCELL_FILE:
+            raise ValueError(f"the workcell file is always called {WORKCELL_FILE} (lights.lts beside it): "
+                             f"name a folder as .../{WORKCELL_FILE}, not {path.name}")
+        return path
+
+    def _did(self, what: str, path: Path) -> Path:
+        self.done.value = f"<small>{what} {path}</small>"
+        return path
+
+
+def _text(description: str, value: str, width: str = "300px") -> widgets.Text:
+    return widgets.Text(value=value, description=description, layout=widgets.Layout(width=width),
+                        style={"description_width": "70px"})

@@ -1,0 +1,179 @@
+"""The path subsystem panel (thesis §4.2.2, Figure 4.4): jog the arm, teach control points, compute.
+
+Forward kinematics: pick a joint (or click its link in the 3D view) and turn
+it by ±1 or ±0.01 deg. Inverse kinematics: pick X, Y or Z and move the tool
+point ±1 or ±0.1 mm; tilt (pitch) or turn (roll) the hand about the tool
+point. The thesis's "moves until a plus/minus button is pressed again" is a
+number of steps per click (the ``steps`` box): 25 steps of -1 mm move the
+tool 25 mm, stopping early at a joint limit, the reach or (with intersection
+detection on) a collision, whose reason appears on the message line.
+START/END records the pose as a control point (VEL, ACC, via, straight
+line); DELETE POINTS forgets the program; COMPUTE plans the 30 fps path.
+The path and the numbered control points can be shown in the 3D view.
+"""
+
+from __future__ import annotations
+
+import html
+
+import ipywidgets as widgets
+
+from ..task import TaughtPoint
+from .controls import WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
+
+JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
+# The thesis's links (§4.2.2.1) and the joint each one turns about.
+LINK_JOINTS = {"body": "waist", "upper_arm": "shoulder", "forearm": "elbow", "wrist": "pitch", "hand": "roll"}
+
+
+class PathPanel:
+    """The path subsystem's buttons for ``session``; overlays drawn in ``scene``.
+
+    Attributes:
+        widget: the panel (an ipywidgets box).
+        joint: joint picker (waist .. roll); axis: X / Y / Z picker; steps: steps per click.
+        vel, acc, via, straight: options of the next START/END point.
+        path_display, point_display: toggles of the path trace and the numbered control points.
+    """
+
+    def __init__(self, session, scene):
+        self.session, self.scene = session, scene
+        act = self.actions = Actions(session)
+        self.steps = steps_input("steps taken by one click (the thesis's continuous jog)")
+
+        self.joint = widgets.ToggleButtons(options=JOINTS, value="waist", tooltips=[
+            "waist (the body)", "shoulder (the upper arm)", "elbow (the forearm)", "wrist pitch (the wrist)",
+            "wrist roll (the hand)"], style={"button_width": "68px"})
+        rotate = stepper(act, "rotate", 1.0, 0.01, "\u00b0",
+                         lambda a: session.turn(self.joint.value, a, self.steps.value))
+        self.axis = widgets.ToggleButtons(options=["X", "Y", "Z"], value="X", style={"button_width": "40px"})
+        translate = stepper(act, "translate", 1.0, 0.1, "",
+                            lambda a: session.translate(self.axis.value.lower(), a, self.steps.value))
+        pitch = stepper(act, "pitch", 1.0, 0.01, "\u00b0", lambda a: session.change_pitch(a, self.steps.value))
+        roll = stepper(act, "roll", 1.0, 0.01, "\u00b0", lambda a: session.change_roll(a, self.steps.value))
+        poses = row(act.button("home", session.go_home, "home position (the real robot's rest pose)"),
+                    act.button("origin", session.go_origin, "origin position (all joints zero)"),
+                    act.button("open", session.open_gripper, "open the gripper (a held object is let go)",
+                               width="90px"),
+                    act.button("close", session.close_gripper, "close the gripper until it touches an object",
+                               width="90px"))
+
+        self.vel = widgets.BoundedFloatText(value=9.0, min=0.0, max=9.0, step=1.0, description="VEL",
+                                            tooltip="speed level 0..9 of the move into the point",
+                                            layout=widgets.Layout(width="120px"),
+                                            style={"description_width": "32px"})
+        self.acc = widgets.BoundedFloatText(value=1.0, min=0.01, max=1.0, step=0.1, description="ACC",
+                                            tooltip="acceleration, fraction of full (1 = H)",
+                                            layout=widgets.Layout(width="120px"),
+                                            style={"description_width": "32px"})
+        self.via = widgets.Checkbox(value=False, description="via", indent=False,
+                                    tooltip="flow through the point instead of stopping",
+                                    layout=widgets.Layout(width="60px"))
+        self.straight = widgets.Checkbox(value=False, description="straight", indent=False,
+                                         tooltip="move the tool along a straight line into the point",
+                                         layout=widgets.Layout(width="90px"))
+        record = act.button("START/END", self.record, "record the pose as the next control point",
+                            width=WIDE_BUTTON, style="success")
+        program = row(act.button("DELETE POINTS", session.clear_program, "forget every control point and task",
+                                 width=WIDE_BUTTON, style="danger"),
+                      act.button("COMPUTE", session.compute, "plan the path at 30 frames per second",
+                                 width=WIDE_BUTTON, style="primary"))
+        self.program_size = widgets.Label()
+
+        self.path_display = widgets.ToggleButton(value=False, description="path display",
+                                                 tooltip="show the computed path of the gripper",
+                                                 layout=widgets.Layout(width=WIDE_BUTTON))
+        self.point_display = widgets.ToggleButton(value=False, description="control point display",
+                                                  tooltip="show the numbered control points",
+                                                  layout=widgets.Layout(width=WIDE_BUTTON))
+        self.detection = widgets.Checkbox(description="intersection detection", indent=False,
+                                          tooltip="stop a jog before a collision (the thesis's -i option)")
+        widgets.link((session, "intersection_detection"), (self.detection, "value"))
+        self.information = widgets.ToggleButton(value=True, description="information",
+                                                tooltip="information line on / off",
+                                                layout=widgets.Layout(width="110px"))
+        self.info = widgets.HTML()
+        self.status = StatusLine(session)
+
+        self.widget = widgets.VBox([
+            title("forward kinematics"), self.joint, rotate,
+            title("inverse kinematics"), row(label("axis"), self.axis), translate, pitch, roll,
+            row(self.steps), poses,
+            title("path definition"), row(record, self.vel, self.acc, self.via, self.straight), program,
+            self.program_size, row(self.path_display, self.point_display), row(self.detection, self.information),
+            self.info, self.status.widget,
+        ])
+
+        self._run_revision: int | None = None  # the program revision the run was computed from
+        session.observe(self._show_info, names=["q", "gripper", "held"])
+        session.observe(self._program_changed, names=["revision"])
+        session.observe(self._run_changed, names=["run"])
+        self.information.observe(self._show_info, names="value")
+        self.path_display.observe(lambda _c: self.actions.run(self._draw_path), names="value")
+        self.point_display.observe(lambda _c: self.actions.run(self._draw_points), names="value")
+        self.refresh()
+
+    # ------------------------------------------------------------ actions
+    def record(self):
+        """START/END: the current pose as the next control point, with the options set here."""
+        return self.session.record_point(vel=float(self.vel.value), acc=float(self.acc.value),
+                                         stop=not self.via.value, straight=bool(self.straight.value))
+
+    def choose_joint(self, link: str) -> bool:
+        """A click on a robot link picks the joint it turns about (False: not a jointed link)."""
+        joint = LINK_JOINTS.get(link)
+        if joint is None:
+            return False
+        self.joint.value = joint
+        return True
+
+    def control_points(self) -> list:
+        """The control points shown: the computed ones while the run matches the program,
+        otherwise the hand-taught points of the program (numbered as START/END added them)."""
+        run = self.session.run
+        if run is not None and self._run_revision == self.session.revision:
+            return list(run.points)
+        return [task.point for task in self.session.tasks if isinstance(task, TaughtPoint)]
+
+    def refresh(self) -> None:
+        """Show the session's state now."""
+        self._show_info()
+        self._show_program_size()
+
+    # ------------------------------------------------------------ views
+    def _show_info(self, _change=None) -> None:
+        self.info.value = (f'<span style="font-family:monospace;font-size:90%">'
+                           f'{html.escape(self.session.info_line())}</span>' if self.information.value else "")
+
+    def _show_program_size(self) -> None:
+        tasks = list(self.session.tasks)
+        taught = sum(isinstance(t, TaughtPoint) for t in tasks)
+        run = self.session.run
+        computed = f"; computed: {len(run.trajectory)} frames" if run is not None else ""
+        self.program_size.value = (f"program: {taught} control points, {len(tasks) - taught} tasks{computed}")
+
+    def _program_changed(self, _change) -> None:
+        self._show_program_size()
+        self.actions.run(self._draw_points)
+
+    def _run_changed(self, _change) -> None:
+        self._run_revision = self.session.revision
+        self._show_program_size()
+        self.actions.run(self._draw_path)
+        self.actions.run(self._draw_points)
+
+    def _draw_path(self) -> None:
+        run = self.session.run
+        if not self.path_display.value:
+            self.scene.hide_path()
+        elif run is None:
+            self.scene.hide_path()
+            raise ValueError("no computed path yet: press COMPUTE first")
+        else:
+            self.scene.show_path(run.trajectory)
+
+    def _draw_points(self) -> None:
+        if self.point_display.value:
+            self.scene.show_control_points(self.control_points())
+        else:
+            self.scene.hide_control_points()
