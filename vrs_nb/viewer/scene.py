@@ -1,0 +1,348 @@
+"""The VRS scene (thesis §4.2): robot, workcell, floor and table, lights, and the overlays.
+
+``VRSScene`` draws into a ``Visualizer`` from the objects that hold the state
+and is told when they change: the robot's joints and gripper
+(``set_robot``), the workcell (``draw_workcell``: objects in their colours,
+floor, work table, background colour, ambient level and the directional
+lights of lights.lts), an object's pose (``set_object_pose``), the selection
+(``select``: a white bounding box, §5.2.3), the computed path (``show_path``),
+the numbered control points (``show_control_points``, §5.2.4) and the movie
+(``movie``). The fingers' contact pads are red in the robot's URDF; the
+gripper's projection onto the floor (asked for by the thesis's test users,
+§6) follows the tool. The robot is drawn by Pinocchio's own
+``MeshcatVisualizer`` from ``RVM1().visual_model``, driving our Visualizer
+unchanged.
+
+State objects are duck-typed: a workcell has ``objects`` (``name``, ``shape``
+'box' | 'cylinder' | 'mesh', ``size`` mm, ``position`` mm, ``quaternion``
+(qx, qy, qz, qw), ``color`` 0..1), ``table``, ``lights``, ``background``,
+``ambient``; a trajectory has ``fps``, ``q`` (N, 5) rad, ``gripper`` (N,) mm
+and ``pose`` (N, 5) mm/deg; a control point has ``q`` and ``gripper``.
+Lengths are [mm] and angles [rad] at this API, metres inside meshcat.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Iterable
+
+import coal
+import meshcat.geometry as mg
+import numpy as np
+import pinocchio as pin
+from pinocchio.visualize import MeshcatVisualizer
+
+from ..robot import RVM1
+from ..units import mm_to_m
+from .cameras import Cameras
+from .shapes import DirectionalLight, Label, ZCylinder, box_outline, color_int, polyline
+from .visualizer import Visualizer
+
+ROBOT = "robot"
+TOOL = "tool"
+WORKCELL = "workcell"
+LIGHTS = "lights"
+STAGE = "stage"
+PROJECTION = "overlays/projection"
+PATH = "overlays/path"
+POINTS = "overlays/control_points"
+SELECTION = "selection"
+
+FLOOR_SIZE_MM = 3000.0
+FLOOR_COLOR = (0.30, 0.30, 0.32)
+TABLE_COLOR = (0.62, 0.58, 0.50)
+TABLE_THICKNESS_MM = 4.0
+SELECTION_MARGIN_MM = 3.0
+PROJECTION_RADIUS_MM = 12.0
+PATH_COLOR = 0xFFD200
+MARKER_COLOR = 0xFFD200
+MARKER_RADIUS_MM = 9.0
+# meshcat's own lights and helpers, replaced by the workcell's lights (§4.2.1).
+MESHCAT_LIGHTS = ("/Lights/SpotLight", "/Lights/PointLightNegativeX", "/Lights/PointLightPositiveX",
+                  "/Lights/FillLight")
+MESHCAT_AMBIENT = "/Lights/AmbientLight/<object>"
+
+
+def _metres(transform_mm) -> np.ndarray:
+    """4x4 transform(s) (..., 4, 4) with the translation [mm] -> [m]."""
+    out = np.array(transform_mm, dtype=float)
+    out[..., :3, 3] = mm_to_m(out[..., :3, 3])
+    return out
+
+
+def _translation(position_mm) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, 3] = mm_to_m(np.asarray(position_mm, dtype=float))
+    return out
+
+
+def _material(rgb, **extra) -> mg.MeshPhongMaterial:
+    return mg.MeshPhongMaterial(color=color_int(rgb), **extra)
+
+
+def _flat(rgb) -> mg.MeshBasicMaterial:
+    """Unlit: directional lights shade a flat floor evenly anyway, and per-pixel
+    lighting of the largest surfaces is what software WebGL spends most on."""
+    return mg.MeshBasicMaterial(color=color_int(rgb), side=0)
+
+
+def object_transform(obj) -> np.ndarray:
+    """4x4 pose of a workcell object from its position [mm] and quaternion, translation [mm]."""
+    qx, qy, qz, qw = obj.quaternion
+    out = np.eye(4)
+    out[:3, :3] = pin.Quaternion(qw, qx, qy, qz).normalized().toRotationMatrix()
+    out[:3, 3] = obj.position
+    return out
+
+
+def object_geometry(obj) -> mg.Geometry:
+    """The meshcat geometry of a workcell object, in its own frame [m]."""
+    size = mm_to_m(np.asarray(obj.size, dtype=float))
+    if obj.shape == "box":
+        return mg.Box(tuple(size))
+    if obj.shape == "cylinder":
+        return ZCylinder(float(size[2]), float(size[0]) / 2.0)
+    # A mesh is shown as the collision world loads it (Coal's loader, scaled by size).
+    bvh = coal.MeshLoader().load(str(obj.mesh_path), np.asarray(obj.size, dtype=float))
+    faces = [[bvh.tri_indices(i)[k] for k in range(3)] for i in range(bvh.num_tris)]
+    return mg.TriangularMeshGeometry(np.asarray(bvh.vertices()), np.asarray(faces))
+
+
+def local_bounds(geometry: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corner of a Coal shape's box in its own frame [m]."""
+    geometry.computeLocalAABB()
+    return np.array(geometry.aabb_local.min_), np.array(geometry.aabb_local.max_)
+
+
+def _object_bounds(obj) -> tuple[np.ndarray, np.ndarray]:
+    if obj.shape == "box":
+        half = mm_to_m(np.asarray(obj.size, dtype=float)) / 2.0
+        return -half, half
+    if obj.shape == "cylinder":
+        r, h = mm_to_m(obj.size[0] / 2.0), mm_to_m(obj.size[2] / 2.0)
+        return np.array([-r, -r, -h]), np.array([r, r, h])
+    return local_bounds(obj.geometry())
+
+
+class VRSScene:
+    """The 3D scene of the VRS, drawn into ``visualizer`` (a new one if None).
+
+    Attributes:
+        vis: the ``Visualizer`` (meshcat interface) everything is drawn into.
+        robot: the ``RVM1``.
+        cameras: cameras 1-3 and the gripper camera (``Cameras``).
+        q: arm joints drawn [rad]; gripper: finger opening drawn [mm].
+        selected: name of the selected workcell object or robot link, or None.
+    """
+
+    def __init__(self, robot: RVM1 | None = None, workcell=None, *, visualizer: Visualizer | None = None):
+        self.robot = robot if robot is not None else RVM1()
+        self.vis = visualizer if visualizer is not None else Visualizer()
+        self.cameras = Cameras(tool_path=self.vis[TOOL].path.lower())
+        self.workcell = None
+        self.selected: str | None = None
+        self.q = self.robot.home.copy()
+        self.gripper = 0.0
+        self._objects: dict[str, object] = {}
+        self._pin = MeshcatVisualizer(self.robot.model, self.robot.collision_model, self.robot.visual_model)
+        with self.vis.batch():
+            self._draw_stage()
+            self._draw_robot_model()
+            self.set_robot(self.q, self.gripper)
+            if workcell is not None:
+                self.draw_workcell(workcell)
+
+    # ------------------------------------------------------------ views
+    def view(self, camera: int = 1, height: int = 480):
+        """A widget showing the scene through camera 1-4 (4: the gripper camera).
+
+        A click selects the workcell object or robot link it hits (a click on
+        nothing clears the selection); ``widget.picked`` names it.
+        """
+        widget = self.vis.view(height=height)
+        self.cameras.show(camera, widget)
+        widget.on_pick(self._picked)
+        return widget
+
+    def _picked(self, name: str, _point) -> None:
+        if name in self._objects or name in self.link_names or not name:
+            self.select(name or None)
+
+    # ------------------------------------------------------------ robot
+    def _draw_robot_model(self) -> None:
+        with warnings.catch_warnings():
+            # Pinocchio asks for meshcat's get_image(): a server round trip this view does not have.
+            warnings.filterwarnings("ignore", message=".*get_image.*")
+            self._pin.initViewer(viewer=self.vis)
+        self._pin.loadViewerModel(rootNodeName=ROBOT)
+        for geometry in self.robot.visual_model.geometryObjects:
+            link = self.robot.model.frames[geometry.parentFrame].name
+            self.vis[f"{ROBOT}/visuals/{geometry.name}"].set_pick_name(link)
+        self.vis[PROJECTION].set_object(ZCylinder(0.001, mm_to_m(PROJECTION_RADIUS_MM)),
+                                        mg.MeshBasicMaterial(color=0xFF6A00, opacity=0.7))
+        self.vis[f"{PROJECTION}/line"].set_object(
+            polyline([[0, 0, 0], [0, 0, 1]], 0xFF6A00))
+
+    @property
+    def link_names(self) -> list[str]:
+        """The robot links a click can pick (base, body, upper_arm, ..., fingers)."""
+        return sorted({self.robot.model.frames[g.parentFrame].name for g in self.robot.visual_model.geometryObjects})
+
+    def set_robot(self, q, gripper_mm: float = 0.0) -> None:
+        """Draw the arm at joints ``q`` [rad] with the fingers ``gripper_mm`` [mm] apart."""
+        self.q = np.array(q, dtype=float)[:5]
+        self.gripper = float(gripper_mm)
+        with self.vis.batch():
+            self._pin.display(self.robot.configuration(self.q, self.gripper))
+            tool = self.robot.tool_transform(self.q)
+            self.vis[TOOL].set_transform(_metres(tool))
+            for path, matrix in projection_transforms(tool[:3, 3]).items():
+                self.vis[path].set_transform(matrix)
+
+    # ---------------------------------------------------------- workcell
+    def _draw_stage(self) -> None:
+        for path in ("/Grid", "/Axes", *MESHCAT_LIGHTS):
+            self.vis[path].set_property("visible", False)
+        floor = self.vis[f"{STAGE}/floor"]
+        floor.set_object(mg.Box((mm_to_m(FLOOR_SIZE_MM),) * 2 + (0.002,)), _flat(FLOOR_COLOR))
+        floor.set_transform(_translation((0, 0, -TABLE_THICKNESS_MM - 1.0)))
+
+    def draw_workcell(self, workcell) -> None:
+        """Draw a workcell: its objects, the work table, background, ambient level and lights."""
+        self.workcell = workcell
+        with self.vis.batch():
+            self.vis[WORKCELL].delete()
+            self._objects = {}
+            for obj in workcell.objects:
+                self._draw_object(obj)
+            x0, x1, y0, y1 = workcell.table
+            table = self.vis[f"{STAGE}/table"]
+            table.set_object(mg.Box((mm_to_m(x1 - x0), mm_to_m(y1 - y0), mm_to_m(TABLE_THICKNESS_MM))),
+                             _flat(TABLE_COLOR))
+            table.set_transform(_translation(((x0 + x1) / 2, (y0 + y1) / 2, -TABLE_THICKNESS_MM / 2)))
+            self.set_background(workcell.background)
+            self.set_ambient(workcell.ambient)
+            self.set_lights(workcell.lights)
+            if self.selected in self._objects:
+                self.select(self.selected)
+            elif self.selected not in self.link_names:
+                self.selected = None
+
+    def _draw_object(self, obj) -> None:
+        node = self.vis[f"{WORKCELL}/{obj.name}"]
+        node.set_object(object_geometry(obj), _material(obj.color))
+        node.set_transform(_metres(object_transform(obj)))
+        node.set_pick_name(obj.name)
+        self._objects[obj.name] = obj
+
+    def set_object_pose(self, name: str, transform_mm) -> None:
+        """Move workcell object ``name`` to a 4x4 pose (translation [mm])."""
+        self.vis[f"{WORKCELL}/{name}"].set_transform(_metres(transform_mm))
+
+    def set_object_color(self, name: str, rgb) -> None:
+        """Recolour workcell object ``name`` (r, g, b) 0..1."""
+        self.vis[f"{WORKCELL}/{name}/<object>"].set_property("color", [*map(float, rgb[:3]), 1.0])
+
+    def set_background(self, rgb) -> None:
+        """Background colour (r, g, b) 0..1."""
+        for key in ("top_color", "bottom_color"):
+            self.vis["/Background"].set_property(key, [float(c) for c in rgb[:3]])
+
+    def set_ambient(self, level: float) -> None:
+        """Ambient light level 0..1 (§4.2.1)."""
+        self.vis[MESHCAT_AMBIENT].set_property("intensity", float(level))
+
+    def set_lights(self, lights: Iterable) -> None:
+        """The directional lights of lights.lts (position is not needed: they are directional)."""
+        with self.vis.batch():
+            self.vis[LIGHTS].delete()
+            for i, light in enumerate(lights, start=1):
+                self.vis[f"{LIGHTS}/{i}"].set_object(DirectionalLight(light.direction, light.intensity))
+
+    # ---------------------------------------------------------- overlays
+    def select(self, name: str | None) -> None:
+        """Show a white bounding box on workcell object or robot link ``name`` (None: no selection)."""
+        with self.vis.batch():
+            self._unselect()
+            self.selected = name
+            if name is None:
+                return
+            if name in self._objects:
+                lo, hi = _object_bounds(self._objects[name])
+                self.vis[f"{WORKCELL}/{name}/{SELECTION}"].set_object(self._outline(lo, hi))
+            elif name in self.link_names:
+                for geometry in self._link_geometries(name):
+                    lo, hi = local_bounds(geometry.geometry)
+                    self.vis[f"{ROBOT}/visuals/{geometry.name}/{SELECTION}"].set_object(self._outline(lo, hi))
+            else:
+                self.selected = None
+                raise KeyError(f"nothing called {name!r} to select (objects: {', '.join(self._objects)}; "
+                               f"links: {', '.join(self.link_names)})")
+
+    def _unselect(self) -> None:
+        if self.selected in self._objects:
+            self.vis[f"{WORKCELL}/{self.selected}/{SELECTION}"].delete()
+        elif self.selected in self.link_names:
+            for geometry in self._link_geometries(self.selected):
+                self.vis[f"{ROBOT}/visuals/{geometry.name}/{SELECTION}"].delete()
+
+    def _link_geometries(self, link: str):
+        return [g for g in self.robot.visual_model.geometryObjects
+                if self.robot.model.frames[g.parentFrame].name == link]
+
+    @staticmethod
+    def _outline(lo, hi) -> mg.LineSegments:
+        margin = mm_to_m(SELECTION_MARGIN_MM)
+        return box_outline(lo - margin, hi + margin)
+
+    def show_path(self, trajectory) -> None:
+        """Draw the tool's path of a computed trajectory (its ``pose`` x, y, z [mm])."""
+        points = mm_to_m(np.asarray(trajectory.pose, dtype=float)[:, :3])
+        self.vis[PATH].set_object(polyline(points, PATH_COLOR))
+
+    def hide_path(self) -> None:
+        self.vis[PATH].delete()
+
+    def show_control_points(self, points) -> None:
+        """Numbered markers at the tool point of each control point (1 = the first)."""
+        with self.vis.batch():
+            self.vis[POINTS].delete()
+            for number, point in enumerate(points, start=1):
+                node = self.vis[f"{POINTS}/{number}"]
+                node.set_object(mg.Sphere(mm_to_m(MARKER_RADIUS_MM)), mg.MeshLambertMaterial(color=MARKER_COLOR))
+                node["label"].set_object(Label(str(number), height=mm_to_m(4.5 * MARKER_RADIUS_MM), color=0x000000))
+                node.set_transform(_translation(self.robot.tool_transform(point.q)[:3, 3]))
+                node.set_pick_name(f"control point {number}")
+
+    def hide_control_points(self) -> None:
+        self.vis[POINTS].delete()
+
+    # ------------------------------------------------------------- movie
+    def movie(self, trajectory, simulation=None):
+        """Load ``trajectory`` (and a ``Simulation`` of it: gripped objects move) as the movie."""
+        from .movie import Movie
+
+        return Movie(self, trajectory, simulation)
+
+    def export_html(self, path, **options) -> None:
+        """Write the scene (and its movie) as a standalone HTML file; see ``export.write_html``."""
+        from .export import write_html
+
+        write_html(self.vis, path, **options)
+
+
+def projection_transforms(tool_mm) -> dict[str, np.ndarray]:
+    """Poses [m] of the floor projection disc and of its plumb line for tool point(s) [mm].
+
+    ``tool_mm``: (3,) or (N, 3); the poses are (4, 4) or (N, 4, 4).
+    """
+    points = np.asarray(tool_mm, dtype=float)
+    many = np.atleast_2d(points)
+    disc = np.tile(np.eye(4), (len(many), 1, 1))
+    disc[:, :2, 3] = mm_to_m(many[:, :2])
+    disc[:, 2, 3] = mm_to_m(0.5)
+    line = np.tile(np.eye(4), (len(many), 1, 1))
+    line[:, 2, 2] = np.maximum(mm_to_m(many[:, 2]), 1e-6)  # a unit line stretched down to the floor
+    if points.ndim == 1:
+        return {PROJECTION: disc[0], f"{PROJECTION}/line": line[0]}
+    return {PROJECTION: disc, f"{PROJECTION}/line": line}

@@ -1,0 +1,451 @@
+// The VRS 3D view: meshcat's own viewer running inside a Jupyter widget.
+//
+// Scene commands arrive over the widget's comm as meshcat-python's msgpack
+// bytes and go straight into viewer.handle_command_bytearray: no server, no
+// port. Back to the kernel go clicks (custom "pick" messages), the camera
+// (_view_camera) and the movie frame (frame / speed), as widget state.
+// The same module draws the standalone HTML export, with a stand-in model.
+
+const BUNDLE = Symbol.for("vrs_nb.meshcat-bundle");
+
+function bytesOf(buffer) {
+  if (buffer instanceof Uint8Array) return buffer;
+  if (ArrayBuffer.isView(buffer)) return new Uint8Array(buffer.buffer, buffer.byteOffset, buffer.byteLength);
+  return new Uint8Array(buffer);
+}
+
+// meshcat's bundle is fetched from the kernel once per page.
+function loadMeshcat(model) {
+  if (globalThis.MeshCat && globalThis.MeshCat.Viewer) return Promise.resolve(globalThis.MeshCat);
+  if (!globalThis[BUNDLE]) {
+    globalThis[BUNDLE] = new Promise((resolve, reject) => {
+      const onMessage = (msg, buffers) => {
+        if (msg.type !== "bundle") return;
+        model.off("msg:custom", onMessage);
+        try {
+          const source = new TextDecoder().decode(bytesOf(buffers[0]));
+          // With the AMD and CommonJS names shadowed, the UMD wrapper sets self.MeshCat.
+          new Function("define", "exports", "module", source)(undefined, undefined, undefined);
+          resolve(globalThis.MeshCat);
+        } catch (error) {
+          delete globalThis[BUNDLE];
+          reject(error);
+        }
+      };
+      model.on("msg:custom", onMessage);
+      model.send({ type: "bundle?" });
+    });
+  }
+  return globalThis[BUNDLE];
+}
+
+// Software WebGL (SwiftShader, llvmpipe: headless browsers, VMs without a GPU)
+// cannot afford multisampling at 30 fps; everywhere else the view is antialiased.
+let software = null;
+function softwareRendering() {
+  if (software === null) {
+    const gl = document.createElement("canvas").getContext("webgl");
+    const info = gl && gl.getExtension("WEBGL_debug_renderer_info");
+    software = !gl || /swiftshader|llvmpipe|software/i.test(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : "");
+    const lose = gl && gl.getExtension("WEBGL_lose_context");
+    if (lose) lose.loseContext();
+  }
+  return software;
+}
+
+// One animation-frame loop drives every player and view of the page.
+const ticks = new Set();
+let looping = false;
+function loop(now) {
+  if (ticks.size === 0) {
+    looping = false;
+    return;
+  }
+  for (const tick of ticks) tick(now);
+  requestAnimationFrame(loop);
+}
+function addTick(tick) {
+  ticks.add(tick);
+  if (!looping) {
+    looping = true;
+    requestAnimationFrame(loop);
+  }
+}
+
+// The movie clock of one widget model, shared by all its views.
+class Player {
+  constructor(model) {
+    this.model = model;
+    this.views = 0;
+    this.position = model.get("frame");
+    this.last = null;
+    this.lastSync = 0;
+    this.own = false;
+    this.tick = (now) => this.advance(now);
+    model.on("change:frame", () => {
+      if (!this.own) this.position = model.get("frame");
+    });
+    model.on("change:speed", () => this.started());
+  }
+
+  attach() {
+    if (this.views++ === 0) addTick(this.tick);
+  }
+
+  detach() {
+    if (--this.views === 0) ticks.delete(this.tick);
+  }
+
+  started() {
+    this.last = null;
+    const speed = this.model.get("speed");
+    const end = this.model.get("movie_frames") - 1;
+    if (speed > 0 && this.position >= end) this.position = 0;
+    if (speed < 0 && this.position <= 0) this.position = end;
+  }
+
+  advance(now) {
+    const speed = this.model.get("speed");
+    const frames = this.model.get("movie_frames");
+    if (!speed || frames < 1) {
+      this.last = null;
+      return;
+    }
+    const dt = this.last === null ? 0 : (now - this.last) / 1000;
+    this.last = now;
+    let position = this.position + dt * this.model.get("fps") * speed;
+    const end = frames - 1;
+    const done = speed > 0 ? position >= end : position <= 0;
+    position = Math.min(Math.max(position, 0), end);
+    this.position = position;
+    const frame = speed > 0 ? Math.floor(position + 1e-6) : Math.ceil(position - 1e-6);
+    this.own = true;
+    if (frame !== this.model.get("frame")) this.model.set("frame", frame);
+    if (done) this.model.set("speed", 0);
+    this.own = false;
+    if (done || now - this.lastSync > 100) {
+      this.model.save_changes();
+      this.lastSync = now;
+    }
+  }
+
+  command(speed, frame) {
+    if (frame !== undefined) {
+      const end = Math.max(this.model.get("movie_frames") - 1, 0);
+      this.model.set("speed", 0);
+      this.model.set("frame", Math.min(Math.max(frame, 0), end));
+    } else {
+      this.model.set("speed", speed);
+    }
+    this.model.save_changes();
+  }
+}
+
+const players = new WeakMap();
+function playerOf(model) {
+  let player = players.get(model);
+  if (!player) {
+    player = new Player(model);
+    players.set(model, player);
+  }
+  return player;
+}
+
+function pathOf(object, scene) {
+  const names = [];
+  for (let node = object; node && node !== scene; node = node.parent) {
+    names.unshift(node.name || "<object>");
+  }
+  return "/" + names.join("/");
+}
+
+function shown(object) {
+  for (let node = object; node; node = node.parent) if (!node.visible) return false;
+  return true;
+}
+
+const VCR = [
+  ["\u25C0\u25C0", "rewind (2\u00D7 backwards)", -2],
+  ["\u25C0", "reverse", -1],
+  ["\u25A0", "stop", 0],
+  ["\u25B6", "play", 1],
+  ["\u25B6\u25B6", "fast forward (2\u00D7)", 2],
+  ["\u22121", "one frame back", "back"],
+  ["+1", "one frame forward", "forward"],
+];
+
+class View {
+  constructor(MeshCat, model, el) {
+    this.THREE = MeshCat.THREE;
+    this.model = model;
+    this.el = el;
+    this.id = Math.random().toString(36).slice(2);
+    this.ready = false;
+    this.follow = null;
+    this.actions = null;
+    this.shownFrame = -1;
+    this.stats = { commands: 0, firstCommandAt: null, lastCommandAt: null, renders: 0, played: new Set() };
+    this.player = playerOf(model);
+
+    el.classList.add("vrs-view");
+    this.pane = document.createElement("div");
+    this.pane.className = "vrs-pane";
+    el.appendChild(this.pane);
+    const renderer = new this.THREE.WebGLRenderer({ antialias: !softwareRendering(), alpha: true });
+    renderer.shadowMap.enabled = true;  // as meshcat's own renderer
+    renderer.shadowMap.type = this.THREE.PCFSoftShadowMap;
+    this.pane.appendChild(renderer.domElement);
+    // The viewer puts its control panel in the parent of the element it gets.
+    this.viewer = new MeshCat.Viewer(this.pane, false, renderer);
+    const resize = this.viewer.set_3d_pane_size.bind(this.viewer);
+    // Called without a size, meshcat would take the whole window's height.
+    this.viewer.set_3d_pane_size = (w, h) =>
+      resize(w === undefined ? this.pane.clientWidth || 640 : w, h === undefined ? model.get("height") : h);
+    this.viewer.set_3d_pane_size();
+    this.resizer = new ResizeObserver(() => this.viewer.set_3d_pane_size());
+    this.resizer.observe(this.pane);
+    this.raycaster = new this.THREE.Raycaster();
+    this.watchControls();
+    this.buildVcr();
+    this.listenForClicks();
+
+    this.handlers = {
+      "msg:custom": (msg, buffers) => this.message(msg, buffers),
+      "change:camera": () => this.applyCamera(),
+      "change:frame": () => this.seek(model.get("frame")),
+      "change:height": () => this.viewer.set_3d_pane_size(),
+      "change:movie_frames": () => this.updateVcr(),
+      "change:speed": () => this.updateVcr(),
+    };
+    for (const [name, handler] of Object.entries(this.handlers)) model.on(name, handler);
+    this.tick = (now) => this.render(now);
+    addTick(this.tick);
+    this.player.attach();
+    el.vrs = this;
+    model.send({ type: "ready", view: this.id });
+  }
+
+  message(msg, buffers) {
+    if (msg.type === "replay" && msg.view === this.id) {
+      this.apply(msg.offsets, buffers[0]);
+      this.ready = true;
+      this.applyCamera();
+    } else if (msg.type === "commands" && this.ready) {
+      // Commands sent before the replay are part of it.
+      this.apply(msg.offsets, buffers[0]);
+    }
+  }
+
+  apply(offsets, buffer) {
+    const bytes = bytesOf(buffer);
+    let start = 0;
+    for (const end of offsets) {
+      this.viewer.handle_command_bytearray(bytes.slice(start, end));
+      start = end;
+    }
+    const now = performance.timeOrigin + performance.now();
+    this.stats.commands += offsets.length;
+    if (this.stats.firstCommandAt === null) this.stats.firstCommandAt = now;
+    this.stats.lastCommandAt = now;
+    this.watchControls();
+    this.watchAnimation();
+  }
+
+  // A new animation: hold every action at the frame shown instead of letting meshcat run it.
+  watchAnimation() {
+    const animator = this.viewer.animator;
+    if (animator.actions === this.actions) return;
+    this.actions = animator.actions;
+    animator.pause();
+    for (const action of this.actions) {
+      action.play();
+      action.paused = true;
+    }
+    this.shownFrame = -1;
+    this.seek(this.model.get("frame"));
+    this.updateVcr();
+  }
+
+  seek(frame) {
+    const animator = this.viewer.animator;
+    if (!animator.actions.length) return;
+    animator.seek(frame / this.model.get("fps"));
+    this.shownFrame = frame;
+    this.updateVcr();
+  }
+
+  render(now) {
+    if (this.follow) this.updateFollow();
+    this.viewer.animator.update();
+    if (!this.viewer.needs_render) return;
+    this.viewer.render();
+    this.stats.renders += 1;
+    if (this.model.get("speed") !== 0 && this.shownFrame >= 0) this.stats.played.add(this.shownFrame);
+  }
+
+  // ------------------------------------------------------------------ camera
+  toThree(point, direction) {
+    // meshcat's world is the (Z-up) local frame of the three.js scene.
+    const v = new this.THREE.Vector3(...point);
+    const scene = this.viewer.scene;
+    scene.updateMatrixWorld();
+    return direction ? v.transformDirection(scene.matrixWorld) : scene.localToWorld(v);
+  }
+
+  fromThree(v, direction) {
+    const scene = this.viewer.scene;
+    scene.updateMatrixWorld();
+    const inverse = scene.matrixWorld.clone().invert();
+    const out = direction ? v.clone().transformDirection(inverse) : v.clone().applyMatrix4(inverse);
+    return [out.x, out.y, out.z];
+  }
+
+  place(position, target, up) {
+    // position, target, up: three.js world frame
+    const camera = this.viewer.camera;
+    const parent = camera.parent;
+    parent.updateMatrixWorld();
+    camera.position.copy(parent.worldToLocal(position.clone()));
+    this.viewer.controls.target.copy(parent.worldToLocal(target.clone()));
+    camera.up.copy(up.clone().transformDirection(parent.matrixWorld.clone().invert()));
+    this.viewer.controls.update();
+    this.viewer.set_dirty();
+  }
+
+  applyCamera() {
+    const request = this.model.get("camera");
+    if (!this.ready || !request || !request.position) return;
+    const camera = this.viewer.camera;
+    if (request.fov) {
+      camera.fov = request.fov;
+      camera.updateProjectionMatrix();
+    }
+    if (request.follow) {
+      this.follow = request;
+      this.viewer.controls.enabled = false;
+      this.updateFollow(true);
+    } else {
+      this.follow = null;
+      this.viewer.controls.enabled = true;
+      this.place(this.toThree(request.position), this.toThree(request.target), this.toThree(request.up, true));
+    }
+    this.reportCamera();
+  }
+
+  updateFollow(force) {
+    const path = this.follow.follow.split("/").filter((part) => part.length > 0);
+    const node = this.viewer.scene_tree.find(path).object;
+    this.viewer.scene.updateMatrixWorld();
+    const frame = node.matrixWorld;
+    // Redraw only when the node has moved: software WebGL makes every frame count.
+    if (!force && this.followed && frame.equals(this.followed)) return;
+    this.followed = frame.clone();
+    const V = (p) => new this.THREE.Vector3(...p);
+    this.place(V(this.follow.position).applyMatrix4(frame), V(this.follow.target).applyMatrix4(frame),
+      V(this.follow.up).transformDirection(frame));
+  }
+
+  reportCamera() {
+    const camera = this.viewer.camera;
+    const parent = camera.parent;
+    parent.updateMatrixWorld();
+    const position = parent.localToWorld(camera.position.clone());
+    const target = parent.localToWorld(this.viewer.controls.target.clone());
+    const up = camera.up.clone().transformDirection(parent.matrixWorld);
+    this.model.set("_view_camera", {
+      position: this.fromThree(position), target: this.fromThree(target),
+      up: this.fromThree(up, true), fov: camera.fov,
+    });
+    this.model.save_changes();
+  }
+
+  watchControls() {
+    // meshcat makes new orbit controls whenever a camera object is set.
+    const controls = this.viewer.controls;
+    if (controls === this.controls) return;
+    this.controls = controls;
+    controls.addEventListener("end", () => this.reportCamera());
+  }
+
+  // ------------------------------------------------------------------ clicks
+  listenForClicks() {
+    let down = null;
+    this.pane.addEventListener("pointerdown", (e) => { down = [e.clientX, e.clientY]; }, true);
+    this.pane.addEventListener("pointerup", (e) => {
+      if (!down || e.button !== 0) return;
+      const moved = Math.hypot(e.clientX - down[0], e.clientY - down[1]);
+      down = null;
+      if (moved <= 4) this.pick(e.clientX, e.clientY);
+    }, true);
+  }
+
+  pick(clientX, clientY) {
+    const rect = this.viewer.renderer.domElement.getBoundingClientRect();
+    const ndc = new this.THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1,
+      -((clientY - rect.top) / rect.height) * 2 + 1);
+    this.raycaster.setFromCamera(ndc, this.viewer.camera);
+    this.viewer.scene.updateMatrixWorld();
+    for (const hit of this.raycaster.intersectObject(this.viewer.scene, true)) {
+      if (!(hit.object.isMesh || hit.object.isSprite) || !shown(hit.object)) continue;
+      const path = pathOf(hit.object, this.viewer.scene);
+      this.model.send({ type: "pick", path, point: this.fromThree(hit.point) });
+      return path;
+    }
+    this.model.send({ type: "pick", path: "", point: null });
+    return "";
+  }
+
+  // ------------------------------------------------------------------ movie panel
+  buildVcr() {
+    this.vcr = document.createElement("div");
+    this.vcr.className = "vrs-vcr";
+    this.buttons = [];
+    for (const [label, title, action] of VCR) {
+      const button = document.createElement("button");
+      button.textContent = label;
+      button.title = title;
+      button.addEventListener("click", () => {
+        const frame = this.model.get("frame");
+        if (action === "back") this.player.command(0, frame - 1);
+        else if (action === "forward") this.player.command(0, frame + 1);
+        else this.player.command(action);
+      });
+      this.buttons.push([button, action]);
+      this.vcr.appendChild(button);
+    }
+    this.counter = document.createElement("span");
+    this.counter.className = "vrs-frame";
+    this.vcr.appendChild(this.counter);
+    this.el.appendChild(this.vcr);
+    this.updateVcr();
+  }
+
+  updateVcr() {
+    const frames = this.model.get("movie_frames");
+    this.vcr.style.display = frames > 0 ? "flex" : "none";
+    const speed = this.model.get("speed");
+    for (const [button, action] of this.buttons) button.classList.toggle("vrs-active", action === speed && speed !== 0);
+    this.counter.textContent = `frame ${this.model.get("frame")} / ${Math.max(frames - 1, 0)}`;
+  }
+
+  dispose() {
+    ticks.delete(this.tick);
+    this.player.detach();
+    for (const [name, handler] of Object.entries(this.handlers)) this.model.off(name, handler);
+    this.resizer.disconnect();
+    this.viewer.set_3d_pane_size = () => {};
+    this.viewer.gui.destroy();
+    this.viewer.renderer.dispose();
+    this.viewer.renderer.forceContextLoss();
+    delete this.el.vrs;
+    this.el.replaceChildren();
+  }
+}
+
+async function render({ model, el }) {
+  const MeshCat = await loadMeshcat(model);
+  const view = new View(MeshCat, model, el);
+  return () => view.dispose();
+}
+
+export default { render };

@@ -1,0 +1,153 @@
+"""The 3D view as a Jupyter widget: meshcat's own viewer inside the output cell.
+
+The front end (``widget.js``, an anywidget module) runs the viewer bundle that
+ships in the meshcat wheel and draws the commands of a ``Scene`` arriving over
+the widget's comm, so the view works wherever Jupyter widgets work (JupyterLab,
+Notebook 7, VS Code, JupyterHub, Binder) with no server and no port. What the
+browser knows goes back to Python: a click as the picked name (``picked``), the
+camera (``camera_pose``) and the movie's current frame (``frame``).
+
+Without any front end (a script, nbmake) the widget sends into the void and
+never waits for an answer.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Callable
+
+import anywidget
+import meshcat
+import traitlets
+
+from ..units import m_to_mm
+from .cameras import CameraPose
+from .visualizer import Visualizer, pack_offsets
+
+_HERE = Path(__file__).resolve().parent
+VIEWER_BUNDLE = Path(meshcat.__file__).resolve().parent / "viewer" / "dist" / "main.min.js"
+_bundle: bytes | None = None
+_counter = itertools.count()
+
+
+def viewer_bundle() -> bytes:
+    """meshcat's viewer JavaScript (three.js included), read once."""
+    global _bundle
+    if _bundle is None:
+        _bundle = VIEWER_BUNDLE.read_bytes()
+    return _bundle
+
+
+class MeshcatWidget(anywidget.AnyWidget):
+    """One view of a scene. Display it (last line of a cell, or inside an ipywidgets layout).
+
+    Attributes:
+        picked: name of what the last click hit (workcell object, robot link,
+            control point), "" for nothing; observe it with ``observe(f, "picked")``
+            or get every click with ``on_pick``.
+        picked_point: where that click hit [mm], or None.
+        camera_pose: the camera as the browser last reported it (``CameraPose``, mm).
+        frame: the movie frame shown (the browser updates it while playing).
+        speed: movie speed, frames per frame at 30 fps: 1 play, -1 reverse, 2 fast
+            forward, -2 rewind, 0 stopped.
+        height: [px] of the 3D pane.
+    """
+
+    _esm = _HERE / "widget.js"
+    _css = _HERE / "widget.css"
+
+    height = traitlets.Int(480).tag(sync=True)
+    camera = traitlets.Dict().tag(sync=True)
+    _view_camera = traitlets.Dict().tag(sync=True)
+    movie_frames = traitlets.Int(0).tag(sync=True)
+    fps = traitlets.Float(30.0).tag(sync=True)
+    frame = traitlets.Int(0).tag(sync=True)
+    speed = traitlets.Float(0.0).tag(sync=True)
+
+    picked = traitlets.Unicode("")
+    picked_point = traitlets.Any(None)
+    camera_pose = traitlets.Instance(CameraPose, allow_none=True)
+
+    def __init__(self, visualizer: Visualizer, *, height: int = 480, camera: CameraPose | None = None):
+        super().__init__(height=height)
+        self.visualizer = visualizer
+        self._created = next(_counter)
+        self._pick_callbacks: list[Callable[[str, tuple | None], None]] = []
+        self._camera_seq = itertools.count(1)
+        self.on_msg(self._on_front_end_message)
+        visualizer.scene.attach(self)
+        if camera is not None:
+            self.look(camera)
+
+    # ------------------------------------------------------------ scene
+    def _send_commands(self, kind: str, commands: list[bytes], **extra) -> None:
+        offsets, payload = pack_offsets(commands)
+        self.send({"type": kind, "offsets": offsets, **extra}, buffers=[payload])
+
+    def _set_movie(self, frames: int, fps: float) -> None:
+        with self.hold_sync():
+            self.fps = fps
+            self.movie_frames = frames
+            self.speed = 0.0
+            self.frame = min(self.frame, max(frames - 1, 0))
+
+    def _on_front_end_message(self, _widget, content: dict, buffers) -> None:
+        kind = content.get("type")
+        if kind == "bundle?":
+            self.send({"type": "bundle"}, buffers=[viewer_bundle()])
+        elif kind == "ready":
+            self._send_commands("replay", self.visualizer.scene.replay(), view=content["view"])
+        elif kind == "pick":
+            self._picked(content.get("path", ""), content.get("point"))
+
+    def _picked(self, path: str, point) -> None:
+        name = self.visualizer.scene.name_at(path)
+        point_mm = None if point is None else tuple(m_to_mm(float(v)) for v in point)
+        self.picked_point = point_mm
+        self.picked = name
+        for callback in list(self._pick_callbacks):
+            callback(name, point_mm)
+
+    def on_pick(self, callback: Callable[[str, tuple | None], None], remove: bool = False) -> None:
+        """Call ``callback(name, point_mm)`` on every click in the view ("" = nothing picked)."""
+        if remove:
+            self._pick_callbacks.remove(callback)
+        else:
+            self._pick_callbacks.append(callback)
+
+    @traitlets.observe("_view_camera")
+    def _camera_reported(self, change) -> None:
+        if change["new"]:
+            self.camera_pose = CameraPose.from_front_end(change["new"])
+
+    def close(self) -> None:
+        self.visualizer.scene.detach(self)
+        super().close()
+
+    # ----------------------------------------------------------- camera
+    def look(self, pose: CameraPose) -> None:
+        """Look from ``pose`` (world frame, mm)."""
+        self.camera = {**pose.to_front_end(), "follow": None, "seq": next(self._camera_seq)}
+
+    def follow(self, path: str, pose: CameraPose) -> None:
+        """Ride on the scene node ``path``: ``pose`` is given in that node's frame (mm)."""
+        self.camera = {**pose.to_front_end(), "follow": path, "seq": next(self._camera_seq)}
+
+    # ------------------------------------------------------------ movie
+    def play(self, speed: float = 1.0) -> None:
+        """Play the movie at ``speed`` (negative: backwards); from the start if at the end."""
+        self.speed = float(speed)
+
+    def stop(self) -> None:
+        """Stop the movie at the frame shown."""
+        self.speed = 0.0
+
+    def seek(self, frame: int) -> None:
+        """Show movie ``frame`` (clamped to the movie)."""
+        self.frame = int(min(max(frame, 0), max(self.movie_frames - 1, 0)))
+
+    def step(self, frames: int = 1) -> None:
+        """Stop and move ``frames`` frames forward (negative: back)."""
+        self.stop()
+        self.seek(self.frame + frames)
