@@ -56,8 +56,10 @@ def browser_pick(app: VRS, path: str) -> None:
     app.view._handle_custom_msg({"type": "pick", "path": path, "point": [0.1, 0.2, 0.0] if path else None}, [])
 
 
-def test_app_lays_out_the_view_and_one_tab_per_subsystem(robot, folder):
+def test_app_lays_out_the_view_and_one_tab_per_subsystem(robot, folder, capsys):
     app = VRS.open(folder)
+    app._ipython_display_()  # outside a notebook: the widget's text form, nothing waits for a front end
+    assert "HBox" in capsys.readouterr().out
     assert app.view in list(walk(app.widget))
     assert app.tabs.titles == ("path", "movie", "task", "workcell", "camera", "display", "file I/O")
     assert [p.widget for p in app.panels] == list(app.tabs.children)

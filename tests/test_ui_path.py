@@ -123,6 +123,8 @@ def test_compute_and_the_overlay_toggles(app):
     click(panel.widget, "COMPUTE")
     assert app.session.run is not None and app.session.message == "no collisions"
     assert panel.control_points() == list(app.session.run.points)  # the computed program's points
+    app.session.set_color("block1", (1.0, 0.0, 0.0))  # a workcell edit leaves the program as computed
+    assert panel.control_points() == list(app.session.run.points)
     click(panel.widget, "START/END")  # the program changed: its hand-taught points are shown
     assert [p.q.tolist() for p in panel.control_points()] == [list(app.session.q)]
 

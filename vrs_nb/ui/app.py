@@ -50,7 +50,7 @@ class VRS:
         display_panel, files_panel), tabs, widget (the whole app).
     """
 
-    def __init__(self, session: Session, *, camera: int = 1, height: int = 560, beside: bool = True):
+    def __init__(self, session: Session, *, camera: int = 1, height: int = 620, beside: bool = True):
         self.session = session
         self.scene = VRSScene(session.robot, session.workcell)
         self.view = self.scene.view(camera=camera, height=height)

@@ -31,7 +31,7 @@ class CameraPanel:
         act = self.actions = Actions(session)
         self._look = {n: act.button("gripper camera" if n == GRIPPER else f"camera {n}", lambda n=n: self.show(n),
                                     "look through the camera that rides on the gripper" if n == GRIPPER
-                                    else f"look through camera {n}", width="120px" if n == GRIPPER else "90px")
+                                    else f"look through camera {n}", width="136px" if n == GRIPPER else "88px")
                       for n in CAMERAS}
         sets = [act.button(f"SET CAMERA {n}", lambda n=n: self.set_camera(n), f"store the current view as camera {n}",
                            width="120px", style="warning") for n in (1, 2, 3)]

@@ -19,8 +19,9 @@ from ..exceptions import VRSError
 
 REFUSALS = (VRSError, ValueError, KeyError, IndexError, OSError)
 COLOUR_LEVELS = 16  # WorldToolKit: 0..15 per component
-BUTTON_WIDTH = "64px"
+BUTTON_WIDTH = "74px"
 WIDE_BUTTON = "150px"
+NOTHING = "(pick an object)"  # the object pickers' entry for no object
 
 
 class Actions:
@@ -169,7 +170,7 @@ class StatusLine:
 
     def _show(self, _change=None) -> None:
         text = self.session.message
-        self.widget.value = (f'<span style="color:#a00000">{html.escape(text)}</span>' if text else "")
+        self.widget.value = (f'<span style="color:#7a4a00">&#9656; {html.escape(text)}</span>' if text else "")
 
 
 def set_background(session, scene, rgb: Sequence[float]) -> None:

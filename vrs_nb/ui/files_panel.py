@@ -39,7 +39,7 @@ class FilesPanel:
         act = self.actions = Actions(session)
         folder = session.workcell.folder
         task_files = sorted(Path(folder).glob("*.task")) if folder is not None else []
-        self.folder = _text("folder", str(folder) if folder is not None else ".", "460px")
+        self.folder = _text("folder", str(folder) if folder is not None else ".", "95%")
         self.points = _text("points", POINTS_FILE)
         self.workcell = _text("workcell", WORKCELL_FILE)
         self.bas = _text("RV-M1", BAS_FILE)
@@ -48,7 +48,7 @@ class FilesPanel:
         self.done = widgets.HTML()
 
         def buttons(*pairs):
-            return [act.button(text, action, tip, width="82px") for text, action, tip in pairs]
+            return [act.button(text, action, tip, width="70px") for text, action, tip in pairs]
 
         self.status = StatusLine(session)
         self.widget = widgets.VBox([
@@ -146,6 +146,6 @@ class FilesPanel:
         return path
 
 
-def _text(description: str, value: str, width: str = "300px") -> widgets.Text:
+def _text(description: str, value: str, width: str = "270px") -> widgets.Text:
     return widgets.Text(value=value, description=description, layout=widgets.Layout(width=width),
-                        style={"description_width": "70px"})
+                        style={"description_width": "64px"})

@@ -43,7 +43,7 @@ class PathPanel:
 
         self.joint = widgets.ToggleButtons(options=JOINTS, value="waist", tooltips=[
             "waist (the body)", "shoulder (the upper arm)", "elbow (the forearm)", "wrist pitch (the wrist)",
-            "wrist roll (the hand)"], style={"button_width": "68px"})
+            "wrist roll (the hand)"], style={"button_width": "78px"})
         rotate = stepper(act, "rotate", 1.0, 0.01, "\u00b0",
                          lambda a: session.turn(self.joint.value, a, self.steps.value))
         self.axis = widgets.ToggleButtons(options=["X", "Y", "Z"], value="X", style={"button_width": "40px"})
@@ -83,7 +83,7 @@ class PathPanel:
         self.path_display = widgets.ToggleButton(value=False, description="path display",
                                                  tooltip="show the computed path of the gripper",
                                                  layout=widgets.Layout(width=WIDE_BUTTON))
-        self.point_display = widgets.ToggleButton(value=False, description="control point display",
+        self.point_display = widgets.ToggleButton(value=False, description="points display",
                                                   tooltip="show the numbered control points",
                                                   layout=widgets.Layout(width=WIDE_BUTTON))
         self.detection = widgets.Checkbox(description="intersection detection", indent=False,
@@ -104,7 +104,7 @@ class PathPanel:
             self.info, self.status.widget,
         ])
 
-        self._run_revision: int | None = None  # the program revision the run was computed from
+        self._run_program: list = []  # the program the run was computed from
         session.observe(self._show_info, names=["q", "gripper", "held"])
         session.observe(self._program_changed, names=["revision"])
         session.observe(self._run_changed, names=["run"])
@@ -131,7 +131,7 @@ class PathPanel:
         """The control points shown: the computed ones while the run matches the program,
         otherwise the hand-taught points of the program (numbered as START/END added them)."""
         run = self.session.run
-        if run is not None and self._run_revision == self.session.revision:
+        if run is not None and list(self.session.tasks) == self._run_program:
             return list(run.points)
         return [task.point for task in self.session.tasks if isinstance(task, TaughtPoint)]
 
@@ -157,7 +157,7 @@ class PathPanel:
         self.actions.run(self._draw_points)
 
     def _run_changed(self, _change) -> None:
-        self._run_revision = self.session.revision
+        self._run_program = list(self.session.tasks)
         self._show_program_size()
         self.actions.run(self._draw_path)
         self.actions.run(self._draw_points)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..units import mm_to_m
 from ..viewer.scene import object_geometry
-from .controls import WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
+from .controls import NOTHING, WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
 
 TARGET = "overlays/task_target"  # the see-through copy of the active object at its target
 TARGET_OPACITY = 0.35
@@ -41,10 +41,10 @@ class TaskPanel:
         self.session, self.scene = session, scene
         act = self.actions = Actions(session)
         names = list(session.workcell.names)
-        self.obj = widgets.Dropdown(options=[("(pick an object)", None)] + [(n, n) for n in names], value=None,
+        self.obj = widgets.Dropdown(options=[(NOTHING, "")] + [(n, n) for n in names], value="",
                                     description="object", layout=widgets.Layout(width="230px"),
                                     style={"description_width": "50px"})
-        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"])), names="value")
+        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"] or None)), names="value")
         self.where = widgets.HTML()
 
         self.target = {name: widgets.FloatText(value=0.0, description=name, step=1.0,
@@ -53,7 +53,7 @@ class TaskPanel:
                        for name in TARGET_FIELDS}
         for box in self.target.values():
             box.observe(lambda _c: self.actions.run(self._draw_target), names="value")
-        self.field = widgets.ToggleButtons(options=TARGET_FIELDS, value="X", style={"button_width": "62px"})
+        self.field = widgets.ToggleButtons(options=TARGET_FIELDS, value="X", style={"button_width": "76px"})
         self.steps = steps_input("steps taken by one click")
         nudge = stepper(act, "step", 1.0, 0.1, "", self._nudge)
         put_at = act.button("PUT \u2026 AT", self.put_at, "append: put the object at the target", width="110px",
@@ -144,7 +144,7 @@ class TaskPanel:
 
     def _selected(self, _change=None) -> None:
         name = self.session.selected
-        self.obj.value = name
+        self.obj.value = name or ""
         self._show_where()
         self.scene.vis[TARGET].delete()
         if name is None:

@@ -15,8 +15,8 @@ from __future__ import annotations
 import ipywidgets as widgets
 import numpy as np
 
-from .controls import (Actions, ColourEditor, StatusLine, label, row, set_background, stepper, steps_input,
-                       title, to_levels)
+from .controls import (NOTHING, Actions, ColourEditor, StatusLine, label, row, set_background, stepper,
+                       steps_input, title, to_levels)
 
 AXES = ("X", "Y", "Z", "rotation")
 OBJECTS, BACKGROUND = "objects", "background"
@@ -34,16 +34,16 @@ class WorkcellPanel:
         self.session, self.scene = session, scene
         act = self.actions = Actions(session)
         names = list(session.workcell.names)
-        self.obj = widgets.Dropdown(options=[("(pick an object)", None)] + [(n, n) for n in names], value=None,
+        self.obj = widgets.Dropdown(options=[(NOTHING, "")] + [(n, n) for n in names], value="",
                                     description="object", layout=widgets.Layout(width="230px"),
                                     style={"description_width": "50px"})
-        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"])), names="value")
-        self.axis = widgets.ToggleButtons(options=AXES, value="X", style={"button_width": "62px"})
+        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"] or None)), names="value")
+        self.axis = widgets.ToggleButtons(options=AXES, value="X", style={"button_width": "76px"})
         self.steps = steps_input("steps taken by one click")
         move = stepper(act, "move", 1.0, 0.1, "", self.step)
         self.colour_of = widgets.ToggleButtons(options=[OBJECTS, BACKGROUND], value=OBJECTS,
                                                tooltips=["colour of the picked object", "background colour"],
-                                               style={"button_width": "90px"})
+                                               style={"button_width": "104px"})
         self.colour = ColourEditor(act, self._colour, self._set_colour)
         self.colour_of.observe(lambda _c: self.colour.refresh(), names="value")
         self.info = widgets.HTML()
@@ -75,7 +75,7 @@ class WorkcellPanel:
 
     def refresh(self, _change=None) -> None:
         """Show the session's state now."""
-        self.obj.value = self.session.selected
+        self.obj.value = self.session.selected or ""
         self.colour.refresh()
         self._show_info()
 

@@ -1,0 +1,100 @@
+"""The VRS app in JupyterLab, in headless Chromium: panels render beside the 3D view and their buttons work.
+
+A notebook runs ``VRS.open("blocks")``; the test clicks panel buttons as a
+user does (rotate the waist, the task tab's GO, the movie's +1 frame, a colour button) and
+checks in the kernel that the session changed accordingly; screenshots go
+to test-artifacts/ (ui_app.png, then one per tab) for a person to look at.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+from harness import CHROMIUM, chromium_page, jupyter_lab
+
+REPO = Path(__file__).resolve().parents[2]
+ARTIFACTS = REPO / "test-artifacts"
+
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium at /usr/bin/chromium")]
+
+
+def notebook(*cells: str) -> str:
+    return json.dumps({"cells": [{"cell_type": "code", "metadata": {}, "execution_count": None, "outputs": [],
+                                  "source": source} for source in cells],
+                       "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                   "language": "python"}},
+                       "nbformat": 4, "nbformat_minor": 5})
+
+
+def wait_for(lab_page, expression: str, timeout: float = 30.0) -> str:
+    """Poll the kernel until ``expression`` prints True; returns what it printed last."""
+    deadline = time.monotonic() + timeout
+    out = ""
+    while time.monotonic() < deadline:
+        out = lab_page.execute(f"print({expression})").strip()
+        if out == "True":
+            return out
+        time.sleep(0.3)
+    raise AssertionError(f"{expression} still {out!r} after {timeout} s")
+
+
+def test_vrs_app_in_jupyterlab(tmp_path):
+    root = tmp_path / "lab"
+    root.mkdir()
+    shutil.copytree(REPO / "workcells" / "blocks", root / "blocks")
+    (root / "vrs.ipynb").write_text(notebook("from vrs_nb.ui import VRS\napp = VRS.open('blocks')\napp"))
+    ARTIFACTS.mkdir(exist_ok=True)
+    with jupyter_lab(root) as lab, chromium_page(lab, width=1400, height=1000) as lab_page:
+        page = lab_page.page
+        lab_page.open("vrs.ipynb")
+        lab_page.run_cell(0, timeout=120)
+        page.wait_for_selector(".vrs-view canvas", timeout=60_000)
+        rotate = page.locator('button[title="rotate +1\u00b0"]')
+        rotate.wait_for(timeout=30_000)
+        for _ in range(3):
+            rotate.click()
+        wait_for(lab_page, "abs(__import__('math').degrees(app.session.q[0]) - 3.0) < 1e-9")
+        page.wait_for_timeout(1500)  # let the view draw the turned robot
+        page.screenshot(path=str(ARTIFACTS / "ui_app.png"))
+
+        tab = lambda name: page.locator(".lm-TabBar-tab", has_text=name).first.click()  # noqa: E731
+        tab("task")
+        page.locator('button[title="compute the path of the program"]').click()
+        wait_for(lab_page, "app.session.run is not None and app.view.movie_frames > 0", timeout=60)
+        page.wait_for_timeout(500)
+        page.screenshot(path=str(ARTIFACTS / "ui_task.png"))
+        tab("movie")
+        forward = page.locator('.widget-button[title="one frame forward"]')
+        for _ in range(5):
+            forward.click()
+        wait_for(lab_page, "app.session.frame == 5")
+        tab("workcell")
+        page.locator(".widget-dropdown select:visible").first.select_option("block1")
+        wait_for(lab_page, "app.session.selected == 'block1'")
+        page.locator('button[title="red plus 1"]:visible').first.click()
+        wait_for(lab_page, "round(app.session.workcell['block1'].color[0] * 15) == 13")
+        page.wait_for_timeout(1000)
+        page.screenshot(path=str(ARTIFACTS / "ui_workcell.png"))
+        tab("task")  # block 1 is the active object: a see-through copy shows where PUT…AT puts it
+        x = page.locator(".widget-text:visible", has_text="X").locator("input").first
+        x.fill("300")
+        x.press("Enter")
+        wait_for(lab_page, "app.task_panel.target['X'].value == 300")
+        tab("path")
+        page.locator('button[title="show the computed path of the gripper"]').click()
+        page.locator('button[title="show the numbered control points"]').click()
+        wait_for(lab_page, "app.path_panel.path_display.value and app.path_panel.point_display.value")
+        page.wait_for_timeout(1000)
+        page.screenshot(path=str(ARTIFACTS / "ui_path.png"))
+        for name, shot in (("camera", "ui_camera.png"), ("display", "ui_display.png"), ("file I/O", "ui_files.png")):
+            tab(name)
+            page.wait_for_timeout(300)
+            page.screenshot(path=str(ARTIFACTS / shot))
+        errors = [e for e in lab_page.console_errors if "favicon" not in e]
+        assert not errors, errors
