@@ -1,0 +1,177 @@
+"""The 3D view in a real JupyterLab in headless Chromium: drawn, clicked, played, and serverless.
+
+One scenario, in order (a second JupyterLab per test would cost more than the
+test): a notebook shows the blocks workcell; the canvas shows the robot where
+it stands (pixels there change when the robot is hidden); clicks on a block
+and on the upper arm come back to Python as their names; the pyramid movie's
+frames change while it plays and Python follows the frame; no console error;
+and nothing listens but Jupyter's own server port and its kernel's ports.
+Screenshots: test-artifacts/view-*.png.
+
+The kernel runs in JupyterLab's own process tree; its listening sockets are
+read from /proc.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import nbformat
+import numpy as np
+from PIL import Image
+
+from harness import chromium_page, command_line, jupyter_lab, listening_sockets, process_tree
+
+CELLS = [
+    """from vrs_nb import RVM1
+from vrs_nb.workcell import Workcell
+from vrs_nb.resources import workcell_dir
+from vrs_nb.formats.taskfile import read_tasks
+from vrs_nb.task_run import run_tasks
+from vrs_nb.viewer.scene import VRSScene
+robot = RVM1()
+workcell = Workcell.load(workcell_dir("blocks"))
+scene = VRSScene(robot, workcell)
+view = scene.view(camera=1, height=420)""",
+    "view",
+    'scene.vis["robot"].set_property("visible", False)',
+    'scene.vis["robot"].set_property("visible", True)',
+    """run = run_tasks(robot, workcell, read_tasks(workcell_dir("blocks") / "pyramid.task"))
+movie = scene.movie(run.trajectory, run.simulation)""",
+]
+HIDE, SHOW, MOVIE = 2, 3, 4
+
+VIEW_READY = """() => { const el = document.querySelector('.vrs-view');
+                         return !!(el && el.vrs && el.vrs.ready && el.vrs.stats.renders > 0); }"""
+RENDERS = "() => document.querySelector('.vrs-view').vrs.stats.renders"
+# Page coordinates of scene nodes' origins (meshcat paths), projected by the view's camera.
+PROJECT = """(paths) => { const view = document.querySelector('.vrs-view').vrs;
+  const canvas = view.viewer.renderer.domElement.getBoundingClientRect();
+  view.viewer.scene.updateMatrixWorld();
+  return paths.map((path) => {
+    const node = view.viewer.scene_tree.find(path.split('/').filter((p) => p)).object;
+    const p = new view.THREE.Vector3().setFromMatrixPosition(node.matrixWorld).project(view.viewer.camera);
+    return [canvas.left + (p.x + 1) / 2 * canvas.width, canvas.top + (1 - p.y) / 2 * canvas.height];
+  }); }"""
+CANVAS_BOX = """() => { const r = document.querySelector('.vrs-view').vrs.viewer.renderer.domElement.getBoundingClientRect();
+                        return [r.left, r.top, r.width, r.height]; }"""
+
+
+def _notebook(path) -> None:
+    nb = nbformat.v4.new_notebook()
+    nb.metadata.kernelspec = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nb.cells = [nbformat.v4.new_code_cell(source) for source in CELLS]
+    nbformat.write(nb, path)
+
+
+def _wait_for_render(lp, after: int, timeout: float = 60.0) -> None:
+    """Wait until the view has drawn again since render count ``after`` (and a little more)."""
+    lp.page.wait_for_function(f"() => document.querySelector('.vrs-view').vrs.stats.renders > {after}",
+                              timeout=timeout * 1000)
+    time.sleep(0.5)
+
+
+def _shot(lp, path) -> np.ndarray:
+    lp.page.locator(".vrs-view").first.screenshot(path=str(path), timeout=90_000)
+    return np.asarray(Image.open(path).convert("RGB"), dtype=int)
+
+
+def _element_pixels(lp, points) -> list[tuple[int, int]]:
+    """Page coordinates -> pixel coordinates in a screenshot of the view element."""
+    box = lp.page.locator(".vrs-view").first.bounding_box()
+    return [(int(round(x - box["x"])), int(round(y - box["y"]))) for x, y in points]
+
+
+def _python(lp, expression: str, expected=None, timeout: float = 20.0) -> str:
+    """The printed value of ``expression`` in the kernel (retried until ``expected`` if given)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = lp.execute(f"print({expression})").strip()
+        if expected is None or value == expected or time.monotonic() > deadline:
+            return value
+        time.sleep(0.3)
+
+
+def test_view_in_jupyterlab(tmp_path, artifacts):
+    root = tmp_path / "notebooks"
+    root.mkdir()
+    _notebook(root / "view.ipynb")
+    with jupyter_lab(root) as lab, chromium_page(lab, width=1280, height=1000) as lp:
+        lp.open("view.ipynb")
+        lp.run_cell(0)
+        lp.run_cell(1)
+        lp.page.wait_for_function(VIEW_READY, timeout=120_000)
+        time.sleep(1.0)
+
+        # --- the robot is drawn where it stands
+        with_robot = _shot(lp, artifacts / "view-robot.png")
+        robot_nodes = [f"/meshcat/robot/visuals/{name}" for name in
+                       ("base_0", "body_0", "upper_arm_1", "forearm_1", "wrist_0", "hand_0")]
+        robot_px = _element_pixels(lp, lp.page.evaluate(PROJECT, robot_nodes))
+        renders = lp.page.evaluate(RENDERS)
+        lp.run_cell(HIDE)
+        _wait_for_render(lp, renders)
+        without_robot = _shot(lp, artifacts / "view-robot-hidden.png")
+        xs, ys = zip(*robot_px)
+        x0, x1, y0, y1 = max(min(xs) - 15, 0), max(xs) + 15, max(min(ys) - 15, 0), max(ys) + 15
+        changed = np.abs(with_robot - without_robot).max(axis=2) > 30
+        assert changed[y0:y1, x0:x1].sum() > 500, "hiding the robot changed hardly any pixel where it stands"
+        assert not changed[:40, :40].any(), "pixels far from the robot changed too"
+        renders = lp.page.evaluate(RENDERS)
+        lp.run_cell(SHOW)
+        _wait_for_render(lp, renders)
+
+        # --- clicks come back to Python as names
+        for path, name in (("/meshcat/workcell/block4", "block4"), ("/meshcat/robot/visuals/upper_arm_1", "upper_arm")):
+            (x, y), = lp.page.evaluate(PROJECT, [path])
+            lp.page.mouse.click(x, y)
+            assert _python(lp, "view.picked", expected=name) == name
+            assert _python(lp, "scene.selected", expected=name) == name
+            if name == "block4":  # its white bounding box
+                _shot(lp, artifacts / "view-picked.png")
+        left, top, width, height = lp.page.evaluate(CANVAS_BOX)
+        lp.page.mouse.click(left + 20, top + 20)  # the black sky: nothing
+        assert _python(lp, "repr(view.picked)", expected="''") == "''"
+
+        # --- the movie plays in the browser and Python knows the frame
+        lp.run_cell(MOVIE, timeout=120)
+        lp.page.wait_for_function("() => document.querySelector('.vrs-view').vrs.actions.length > 0", timeout=60_000)
+        renders = lp.page.evaluate(RENDERS)
+        lp.execute("movie.seek(120)")
+        _wait_for_render(lp, renders)
+        first = _shot(lp, artifacts / "view-movie-1.png")
+        frames = [int(_python(lp, "movie.frame"))]
+        lp.execute("movie.play()")
+        time.sleep(3.0)
+        second = _shot(lp, artifacts / "view-movie-2.png")
+        time.sleep(1.0)
+        frames += [int(_python(lp, "movie.frame")), int(_python(lp, "movie.frame"))]
+        shown = lp.page.evaluate("() => document.querySelector('.vrs-view').vrs.stats.played.size")
+        lp.execute("movie.stop()")
+        assert frames[0] == 120 and frames[0] < frames[1] <= frames[2], f"frames seen by Python: {frames}"
+        assert shown >= 2, f"only {shown} distinct movie frames were drawn while playing"
+        assert (np.abs(first - second).max(axis=2) > 30).sum() > 300, "the picture did not change while playing"
+
+        # --- nothing listens but Jupyter's server and its kernel
+        kernel_pid = lp.kernel_pid()
+        kernel_ports = set(json.loads(lp.execute(
+            "import json, ipykernel.connect as c; "
+            "print(json.dumps([v for k, v in c.get_connection_info(unpack=True).items() if k.endswith('_port')]))")))
+        # ipykernel's own: the pipe that carries forked subprocesses' output to IOPub,
+        # and debugpy if JupyterLab's debugger started it (both on 127.0.0.1).
+        for port in lp.execute(
+                "from ipykernel.kernelapp import IPKernelApp; k = IPKernelApp.instance(); "
+                "print(getattr(k.iopub_thread, '_pipe_port', -1), k.kernel.debugger.debugpy_client.debugpy_port)"
+        ).split():
+            kernel_ports.add(int(port))
+        tree = process_tree(lab.process.pid)
+        assert kernel_pid in tree
+        assert not [pid for pid in tree if "meshcat" in command_line(pid)], "a meshcat process runs"
+        for pid, sockets in listening_sockets(tree).items():
+            allowed = {lab.port} if pid == lab.process.pid else kernel_ports if pid == kernel_pid else set()
+            for address, port in sockets:
+                assert port in allowed, f"process {pid} ({command_line(pid)[:80]}) listens on {address}:{port}"
+                assert address in ("127.0.0.1", "::1"), f"{address}:{port} is not local-only"
+
+        assert lp.console_errors == [], f"console errors: {lp.console_errors}"
