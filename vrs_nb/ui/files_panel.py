@@ -62,7 +62,7 @@ class FilesPanel:
             row(self.bas, *buttons(("WRITE", self.write_bas, "RV-M1 WRITE: the BASIC program for the real arm"))),
             row(self.tasks, *buttons(("READ", self.read_tasks, "the program becomes this task file"),
                                      ("WRITE", self.write_tasks, "write the program as a task file"))),
-            row(self.html, *buttons(("EXPORT", self.export_html, "the scene and its movie as one offline page"))),
+            row(self.html, *buttons(("WRITE", self.export_html, "the scene and its movie as one offline page"))),
             self.done, self.status.widget,
         ])
 
