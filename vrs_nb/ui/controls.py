@@ -59,10 +59,9 @@ class Actions:
         return button
 
 
-def row(*children, **layout) -> widgets.HBox:
+def row(*children) -> widgets.HBox:
     """Widgets side by side (wrapping when the panel is narrow)."""
-    return widgets.HBox(list(children), layout=widgets.Layout(flex_flow="row wrap", align_items="center",
-                                                              **layout))
+    return widgets.HBox(list(children), layout=widgets.Layout(flex_flow="row wrap", align_items="center"))
 
 
 def title(text: str) -> widgets.HTML:
@@ -71,6 +70,7 @@ def title(text: str) -> widgets.HTML:
 
 
 def label(text: str, width: str = "70px") -> widgets.Label:
+    """A fixed-width caption at the start of a row, so the rows' buttons line up."""
     return widgets.Label(text, layout=widgets.Layout(width=width))
 
 
@@ -145,6 +145,7 @@ class ColourEditor:
         self.refresh()
 
     def refresh(self) -> None:
+        """Show the colour ``read()`` gives now ("-" when there is none)."""
         current = self._read()
         if current is None:
             for value in self._values:
