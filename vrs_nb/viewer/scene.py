@@ -262,22 +262,19 @@ class VRSScene:
     # ---------------------------------------------------------- overlays
     def select(self, name: str | None) -> None:
         """Show a white bounding box on workcell object or robot link ``name`` (None: no selection)."""
+        if name is not None and name not in self._objects and name not in self.link_names:
+            raise KeyError(f"nothing called {name!r} to select (objects: {', '.join(self._objects)}; "
+                           f"links: {', '.join(self.link_names)})")
         with self.vis.batch():
             self._unselect()
             self.selected = name
-            if name is None:
-                return
             if name in self._objects:
                 lo, hi = _object_bounds(self._objects[name])
                 self.vis[f"{WORKCELL}/{name}/{SELECTION}"].set_object(self._outline(lo, hi))
-            elif name in self.link_names:
+            elif name is not None:
                 for geometry in self._link_geometries(name):
                     lo, hi = local_bounds(geometry.geometry)
                     self.vis[f"{ROBOT}/visuals/{geometry.name}/{SELECTION}"].set_object(self._outline(lo, hi))
-            else:
-                self.selected = None
-                raise KeyError(f"nothing called {name!r} to select (objects: {', '.join(self._objects)}; "
-                               f"links: {', '.join(self.link_names)})")
 
     def _unselect(self) -> None:
         if self.selected in self._objects:
