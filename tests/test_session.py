@@ -86,3 +86,29 @@ def test_task_buttons_build_the_program_and_errors_land_in_the_message(robot):
     session.put_at("block1", 0, 560, 0)
     assert session.compute() is None and "beyond reach" in session.message
     assert "task 3: PUT block1 AT 0 560 0 0" in session.message
+
+
+def test_workcell_read_replaces_the_layout_and_a_bad_file_changes_nothing(robot, tmp_path):
+    session = Session.open(workcell_dir("blocks"), robot)
+    revision = session.revision
+    session.read_workcell(workcell_dir("appendix"))
+    assert session.workcell["block3"].position == (350.0, 100.0, 20.0) and session.revision > revision
+    put_tool(session, Pose(350, 0, 80, -90, 0))  # the jog's intersection check sees the new blocks
+    assert "block2" in session.translate("z", -1.0, steps=60).reason
+    (tmp_path / "workcell.obj").write_text("WORKCELL OBJECT FILE workcell.obj\n\nPOSITION\n\n#\tNAME\tX\tY\tZ\n"
+                                           "1\tblock1\t350.000\tnot-a-number\t20.000\n")
+    with pytest.raises(ValueError, match="workcell.obj:6"):
+        session.read_workcell(tmp_path)
+    assert session.workcell["block3"].position == (350.0, 100.0, 20.0)
+
+
+def test_display_settings_and_a_held_object_cannot_be_moved_by_hand(appendix):
+    appendix.set_background((0.2, 0.4, 0.6))
+    appendix.set_ambient(0.7)
+    assert appendix.workcell.background == (0.2, 0.4, 0.6) and appendix.workcell.ambient == 0.7
+    appendix.open_gripper()
+    put_tool(appendix, Pose(350, 100, 28, -90, 74.055))
+    appendix.close_gripper()
+    assert appendix.held == "block3"
+    with pytest.raises(ValueError, match="in the gripper"):
+        appendix.move_object("block3", (0, 300, 20))

@@ -25,7 +25,7 @@ import traitlets
 
 from .collision import CollisionWorld
 from .controlpoints import ControlPoint
-from .exceptions import TaskError
+from .exceptions import TaskError, WorkcellError
 from .formats.points import read_points, write_points
 from .formats.taskfile import read_tasks, write_tasks
 from .grasp import close_until_contact
@@ -62,15 +62,14 @@ class Session(traitlets.HasTraits):
     @classmethod
     def open(cls, folder: str | Path, robot: RVM1 | None = None) -> "Session":
         """A session on a workcell folder (the thesis's ``-d``): its objects, lights, and its
-        ``points.pts`` or (if none) its only ``*.task`` file as the program."""
+        only ``*.task`` file or (if none) its ``points.pts`` as the program."""
         folder = Path(folder)
         session = cls(Workcell.load(folder), robot)
-        if (folder / "points.pts").is_file():
+        task_files = sorted(folder.glob("*.task"))
+        if len(task_files) == 1:
+            session.read_tasks(task_files[0])
+        elif (folder / "points.pts").is_file():
             session.read_points(folder / "points.pts")
-        else:
-            task_files = sorted(folder.glob("*.task"))
-            if len(task_files) == 1:
-                session.read_tasks(task_files[0])
         return session
 
     # ------------------------------------------------------------ path subsystem: jogging
@@ -213,13 +212,33 @@ class Session(traitlets.HasTraits):
             self.world.release(self.jogger.q)
         self.workcell.reset()
         self._sync()
+        self._edited()
 
     def move_object(self, name: str, position) -> None:
+        """Put an object's centre at ``position`` [mm] (not one the gripper holds)."""
+        self._not_held(name)
         self.workcell.move(name, position)
         self._edited()
 
     def rotate_object(self, name: str, rz_deg: float) -> None:
+        """Turn an object about Z to ``rz_deg`` [deg] (not one the gripper holds)."""
+        self._not_held(name)
         self.workcell.rotate(name, rz_deg)
+        self._edited()
+
+    def set_background(self, rgb) -> None:
+        """Background colour (r, g, b) 0..1 (the workcell subsystem's BACKGROUND)."""
+        self.workcell.background = rgb
+        self._edited()
+
+    def set_ambient(self, level: float) -> None:
+        """Ambient light level 0..1 (the display subsystem)."""
+        self.workcell.ambient = level
+        self._edited()
+
+    def set_lights(self, lights) -> None:
+        """The directional lights (as read from a lights.lts)."""
+        self.workcell.lights = lights
         self._edited()
 
     def set_color(self, name: str, rgb) -> None:
@@ -255,6 +274,20 @@ class Session(traitlets.HasTraits):
     def write_tasks(self, path: str | Path) -> None:
         write_tasks(path, self.tasks)
 
+    def read_workcell(self, folder: str | Path) -> None:
+        """WORKCELL READ: the workcell becomes the one stored in ``folder`` (read whole first:
+        a bad file changes nothing). The gripper lets go; a computed run is dropped."""
+        workcell = Workcell.load(folder, table=self.workcell.table)
+        workcell.background, workcell.ambient = self.workcell.background, self.workcell.ambient
+        self.workcell = workcell
+        self.world = CollisionWorld(self.robot, workcell)
+        self._wire_intersection_detection()
+        self.run = None
+        if self.selected not in workcell:
+            self.selected = None
+        self._sync()
+        self._edited()
+
     def write_workcell(self, folder: str | Path) -> None:
         """WORKCELL WRITE: the initial layout, lights and colours into ``folder``."""
         self.workcell.save(folder)
@@ -277,6 +310,10 @@ class Session(traitlets.HasTraits):
     @traitlets.observe("intersection_detection")
     def _on_detection(self, _change) -> None:
         self._wire_intersection_detection()
+
+    def _not_held(self, name: str) -> None:
+        if name == self.world.attached:
+            raise WorkcellError(name, "held", "is in the gripper: open the gripper before moving it")
 
     def _jogged(self, result: JogResult) -> JogResult:
         self.message = result.reason or ""

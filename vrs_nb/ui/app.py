@@ -55,7 +55,7 @@ class VRS:
         self.scene = VRSScene(session.robot, session.workcell)
         self.view = self.scene.view(camera=camera, height=height)
         self.movie = None
-        self._drawn_workcell = session.workcell.revision
+        self._drawn_workcell = (session.workcell, session.workcell.revision)
         self.path_panel = PathPanel(session, self.scene)
         self.movie_panel = MoviePanel(session, self.load_movie)
         self.task_panel = TaskPanel(session, self.scene)
@@ -135,10 +135,11 @@ class VRS:
         self._draw_robot()
 
     def _edited(self, _change) -> None:
-        if self.session.workcell.revision == self._drawn_workcell:
+        workcell = self.session.workcell
+        if (workcell, workcell.revision) == self._drawn_workcell:
             return  # a program edit: the path panel redraws its control points
         self.close_movie()
-        self._drawn_workcell = self.session.workcell.revision
+        self._drawn_workcell = (workcell, workcell.revision)
         with self.scene.vis.batch():
             self.scene.draw_workcell(self.session.workcell)  # keeps the selection box
             self._draw_robot()

@@ -172,19 +172,3 @@ class StatusLine:
     def _show(self, _change=None) -> None:
         text = self.session.message
         self.widget.value = (f'<span style="color:#7a4a00">&#9656; {html.escape(text)}</span>' if text else "")
-
-
-def set_background(session, scene, rgb: Sequence[float]) -> None:
-    """The background colour (r, g, b) 0..1: kept in the workcell, drawn by the scene.
-
-    The session has no method for it yet (see the ui report); the workcell
-    validates the value, the scene redraws it.
-    """
-    session.workcell.background = rgb
-    scene.set_background(session.workcell.background)
-
-
-def set_ambient(session, scene, level: float) -> None:
-    """The ambient light level 0..1, kept in the workcell and drawn by the scene."""
-    session.workcell.ambient = level
-    scene.set_ambient(session.workcell.ambient)

@@ -13,7 +13,7 @@ import html
 
 import ipywidgets as widgets
 
-from .controls import Actions, ColourEditor, StatusLine, label, row, set_ambient, set_background, title
+from .controls import Actions, ColourEditor, StatusLine, label, row, title
 
 AMBIENT_STEP = 0.1  # of full ambient light (§4.2.1: "increased or decreased by 10%")
 
@@ -33,9 +33,7 @@ class DisplayPanel:
                       act.button("\u2212 10 %", lambda: self.change_ambient(-AMBIENT_STEP), "less ambient light"),
                       self.ambient,
                       act.button("+ 10 %", lambda: self.change_ambient(+AMBIENT_STEP), "more ambient light"))
-        workcell = session.workcell
-        self.background = ColourEditor(act, lambda: workcell.background,
-                                       lambda rgb: set_background(session, scene, rgb))
+        self.background = ColourEditor(act, lambda: session.workcell.background, session.set_background)
         self.lights = widgets.HTML()
         self.status = StatusLine(session)
         self.widget = widgets.VBox([title("ambient light"), ambient, title("background (0..15)"),
@@ -46,7 +44,7 @@ class DisplayPanel:
     def change_ambient(self, delta: float) -> float:
         """Ambient light plus ``delta`` (fraction of full), kept within 0 .. 1; returns the new level."""
         level = min(max(round(self.session.workcell.ambient + delta, 6), 0.0), 1.0)
-        set_ambient(self.session, self.scene, level)
+        self.session.set_ambient(level)
         self.refresh()
         return level
 

@@ -17,7 +17,7 @@ from typing import Callable
 
 import ipywidgets as widgets
 
-from ..workcell import WORKCELL_FILE, Workcell
+from ..workcell import WORKCELL_FILE
 from .controls import Actions, StatusLine, row, title
 
 POINTS_FILE, BAS_FILE, HTML_FILE, TASK_FILE = "points.pts", "rvm1.bas", "vrs.html", "program.task"
@@ -85,24 +85,10 @@ class FilesPanel:
         return self._did(f"wrote {len(self.session.run.points)} control points to", path)
 
     def read_workcell(self) -> Path:
-        """WORKCELL READ: the objects take the file's positions, rotations and colours; the lights too.
-
-        The session has no method for it yet (see the ui report): the file is
-        loaded whole first, so a bad file or an object the session does not
-        have changes nothing; then each object is moved, turned and coloured.
-        """
+        """WORKCELL READ: the workcell becomes the one stored beside the named workcell.obj."""
         path = self._workcell_path()
-        stored = Workcell.load(path.parent, table=self.session.workcell.table)
-        unknown = [obj.name for obj in stored if obj.name not in self.session.workcell]
-        if unknown:
-            raise ValueError(f"{path}: objects this workcell does not have: {', '.join(unknown)}")
-        for obj in stored:
-            self.session.move_object(obj.name, obj.position)
-            self.session.rotate_object(obj.name, obj.rz)
-            self.session.set_color(obj.name, obj.color)
-        self.session.workcell.lights = stored.lights
-        self.scene.set_lights(stored.lights)
-        return self._did(f"read {len(stored)} objects from", path)
+        self.session.read_workcell(path.parent)
+        return self._did(f"read {len(self.session.workcell)} objects from", path)
 
     def write_workcell(self) -> Path:
         path = self._workcell_path()

@@ -113,14 +113,8 @@ class TaskPanel:
         self.program.index = to
 
     def reset_objects(self) -> None:
-        """RESET OBJECTS, and the objects drawn where the session now has them.
-
-        (The session's reset emits no change event yet; see the ui report.)
-        """
+        """RESET OBJECTS (the view redraws from the session's change event)."""
         self.session.reset_objects()
-        with self.scene.vis.batch():
-            for name, transform in self.session.object_transforms().items():
-                self.scene.set_object_pose(name, transform)
 
     def refresh(self) -> None:
         """Show the session's state now."""

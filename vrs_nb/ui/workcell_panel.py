@@ -15,7 +15,7 @@ from __future__ import annotations
 import ipywidgets as widgets
 import numpy as np
 
-from .controls import (NOTHING, Actions, ColourEditor, StatusLine, label, row, set_background, stepper,
+from .controls import (NOTHING, Actions, ColourEditor, StatusLine, label, row, stepper,
                        steps_input, title, to_levels)
 
 AXES = ("X", "Y", "Z", "rotation")
@@ -93,7 +93,7 @@ class WorkcellPanel:
 
     def _set_colour(self, rgb) -> None:
         if self.colour_of.value == BACKGROUND:
-            set_background(self.session, self.scene, rgb)
+            self.session.set_background(rgb)
         else:
             self.session.set_color(self._picked(), rgb)
 
