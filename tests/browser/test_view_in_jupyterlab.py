@@ -1,11 +1,14 @@
 """The 3D view in a real JupyterLab in headless Chromium: drawn, clicked, played, and serverless.
 
 One scenario, in order (a second JupyterLab per test would cost more than the
-test): a notebook shows the blocks workcell; the canvas shows the robot where
-it stands (pixels there change when the robot is hidden); clicks on a block
-and on the upper arm come back to Python as their names; the pyramid movie's
-frames change while it plays and Python follows the frame; no console error;
-and nothing listens but Jupyter's own server port and its kernel's ports.
+test): a notebook shows the blocks workcell through camera 1; the camera pose
+comes back to Python, and after a mouse drag SET CAMERA 2 stores the new one;
+the canvas shows the robot where it stands (pixels there change when the
+robot is hidden); clicks on a block and on the upper arm come back to Python
+as their names; the pyramid movie's frames change while it plays, Python
+follows the frame, and a second view through the gripper camera moves with
+the hand; no console error; and nothing listens but Jupyter's own server port
+and its kernel's ports.
 Screenshots: test-artifacts/view-*.png.
 
 The kernel runs in JupyterLab's own process tree; its listening sockets are
@@ -38,12 +41,15 @@ view = scene.view(camera=1, height=420)""",
     'scene.vis["robot"].set_property("visible", False)',
     'scene.vis["robot"].set_property("visible", True)',
     """run = run_tasks(robot, workcell, read_tasks(workcell_dir("blocks") / "pyramid.task"))
-movie = scene.movie(run.trajectory, run.simulation)""",
+movie = scene.movie(run.trajectory, run.simulation)
+scene.show_path(run.trajectory)
+scene.show_control_points(run.points[:12])""",
+    "gripper = scene.view(camera=4, height=240)\ngripper",
 ]
-HIDE, SHOW, MOVIE = 2, 3, 4
+HIDE, SHOW, MOVIE, GRIPPER = 2, 3, 4, 5
 
-VIEW_READY = """() => { const el = document.querySelector('.vrs-view');
-                         return !!(el && el.vrs && el.vrs.ready && el.vrs.stats.renders > 0); }"""
+VIEW_READY = """(n) => { const els = document.querySelectorAll('.vrs-view');
+                         return els.length === n && [...els].every((el) => el.vrs && el.vrs.ready && el.vrs.stats.renders > 0); }"""
 RENDERS = "() => document.querySelector('.vrs-view').vrs.stats.renders"
 # Page coordinates of scene nodes' origins (meshcat paths), projected by the view's camera.
 PROJECT = """(paths) => { const view = document.querySelector('.vrs-view').vrs;
@@ -101,8 +107,26 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
         lp.open("view.ipynb")
         lp.run_cell(0)
         lp.run_cell(1)
-        lp.page.wait_for_function(VIEW_READY, timeout=120_000)
+        lp.page.wait_for_function(VIEW_READY, arg=1, timeout=120_000)
         time.sleep(1.0)
+
+        # --- the camera pose comes back to Python; SET CAMERA 2 stores it
+        initial = json.loads(lp.execute(
+            "import json; print(json.dumps([view.camera_pose.position, scene.cameras[1].position]))"))
+        assert np.allclose(initial[0], initial[1], atol=1.0), f"reported {initial[0]}, camera 1 is {initial[1]}"
+        left, top, width, height = lp.page.evaluate(CANVAS_BOX)
+        lp.page.mouse.move(left + width * 0.2, top + height * 0.5)
+        lp.page.mouse.down()
+        lp.page.mouse.move(left + width * 0.35, top + height * 0.45, steps=8)
+        lp.page.mouse.up()
+        turned = json.loads(lp.execute("print(json.dumps([view.camera_pose.position, view.camera_pose.target, "
+                                       "scene.cameras.set_from_view(2, view).position]))"))
+        assert np.linalg.norm(np.subtract(turned[0], initial[0])) > 50, "dragging did not turn the reported camera"
+        assert np.allclose(turned[1], (100.0, 150.0, 100.0), atol=1.0), "orbiting moved the target"
+        assert np.allclose(turned[2], turned[0]), "SET CAMERA 2 did not store the current view"
+        renders = lp.page.evaluate(RENDERS)
+        lp.execute("scene.cameras.show(1, view)")
+        _wait_for_render(lp, renders)
 
         # --- the robot is drawn where it stands
         with_robot = _shot(lp, artifacts / "view-robot.png")
@@ -130,21 +154,26 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
             assert _python(lp, "scene.selected", expected=name) == name
             if name == "block4":  # its white bounding box
                 _shot(lp, artifacts / "view-picked.png")
-        left, top, width, height = lp.page.evaluate(CANVAS_BOX)
         lp.page.mouse.click(left + 20, top + 20)  # the black sky: nothing
         assert _python(lp, "repr(view.picked)", expected="''") == "''"
 
-        # --- the movie plays in the browser and Python knows the frame
+        # --- the movie plays in the browser and Python knows the frame; the gripper camera rides along
         lp.run_cell(MOVIE, timeout=120)
-        lp.page.wait_for_function("() => document.querySelector('.vrs-view').vrs.actions.length > 0", timeout=60_000)
+        lp.run_cell(GRIPPER)
+        lp.page.wait_for_function(VIEW_READY, arg=2, timeout=120_000)
+        lp.page.wait_for_function("() => [...document.querySelectorAll('.vrs-view')].every((e) => e.vrs.actions.length)",
+                                  timeout=60_000)
         renders = lp.page.evaluate(RENDERS)
         lp.execute("movie.seek(120)")
         _wait_for_render(lp, renders)
         first = _shot(lp, artifacts / "view-movie-1.png")
+        gripper_locator = lp.page.locator(".vrs-view").nth(1)
+        gripper_locator.screenshot(path=str(artifacts / "view-gripper-1.png"), timeout=90_000)
         frames = [int(_python(lp, "movie.frame"))]
         lp.execute("movie.play()")
         time.sleep(3.0)
         second = _shot(lp, artifacts / "view-movie-2.png")
+        gripper_locator.screenshot(path=str(artifacts / "view-gripper-2.png"), timeout=90_000)
         time.sleep(1.0)
         frames += [int(_python(lp, "movie.frame")), int(_python(lp, "movie.frame"))]
         shown = lp.page.evaluate("() => document.querySelector('.vrs-view').vrs.stats.played.size")
@@ -152,6 +181,10 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
         assert frames[0] == 120 and frames[0] < frames[1] <= frames[2], f"frames seen by Python: {frames}"
         assert shown >= 2, f"only {shown} distinct movie frames were drawn while playing"
         assert (np.abs(first - second).max(axis=2) > 30).sum() > 300, "the picture did not change while playing"
+        gripper_views = [np.asarray(Image.open(artifacts / f"view-gripper-{i}.png").convert("RGB"), dtype=int)
+                         for i in (1, 2)]
+        assert (np.abs(gripper_views[0] - gripper_views[1]).max(axis=2) > 30).mean() > 0.05, \
+            "the gripper camera did not move with the hand"
 
         # --- nothing listens but Jupyter's server and its kernel
         kernel_pid = lp.kernel_pid()
