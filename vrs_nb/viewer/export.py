@@ -75,7 +75,7 @@ def scene_html(scene: Scene, *, title: str = "vrs_nb", height: int = 600, camera
     """The standalone page of ``scene`` (looked at from ``camera``, the movie at ``frame``)."""
     offsets, payload = pack_offsets(scene.replay())
     frames, fps = scene.movie
-    values = {"height": int(height), "camera": {}, "_view_camera": {}, "movie_frames": frames, "fps": fps,
+    values = {"_id": "export", "height": int(height), "camera": {}, "_view_camera": {}, "movie_frames": frames, "fps": fps,
               "frame": int(min(max(frame, 0), max(frames - 1, 0))), "speed": 0.0}
     if camera is not None:
         values["camera"] = {**camera.to_front_end(), "follow": None, "seq": 1}

@@ -72,28 +72,46 @@ function addTick(tick) {
   }
 }
 
-// The movie clock of one widget model, shared by all its views.
+// The movie clock of one widget model, shared by all its views. anywidget hands
+// each view its own proxy of the model, so players are found by the model's _id.
 class Player {
-  constructor(model) {
-    this.model = model;
-    this.views = 0;
-    this.position = model.get("frame");
+  constructor(key) {
+    this.key = key;
+    this.views = [];
+    this.position = 0;
     this.last = null;
     this.lastSync = 0;
     this.own = false;
     this.tick = (now) => this.advance(now);
-    model.on("change:frame", () => {
+  }
+
+  get model() {
+    return this.views[0].model;
+  }
+
+  attach(model) {
+    const onFrame = () => {
       if (!this.own) this.position = model.get("frame");
-    });
-    model.on("change:speed", () => this.started());
+    };
+    const onSpeed = () => this.started();
+    model.on("change:frame", onFrame);
+    model.on("change:speed", onSpeed);
+    this.views.push({ model, onFrame, onSpeed });
+    if (this.views.length === 1) {
+      this.position = model.get("frame");
+      addTick(this.tick);
+    }
   }
 
-  attach() {
-    if (this.views++ === 0) addTick(this.tick);
-  }
-
-  detach() {
-    if (--this.views === 0) ticks.delete(this.tick);
+  detach(model) {
+    const index = this.views.findIndex((view) => view.model === model);
+    const [view] = this.views.splice(index, 1);
+    model.off("change:frame", view.onFrame);
+    model.off("change:speed", view.onSpeed);
+    if (this.views.length === 0) {
+      ticks.delete(this.tick);
+      players.delete(this.key);
+    }
   }
 
   started() {
@@ -105,48 +123,51 @@ class Player {
   }
 
   advance(now) {
-    const speed = this.model.get("speed");
-    const frames = this.model.get("movie_frames");
+    const model = this.model;
+    const speed = model.get("speed");
+    const frames = model.get("movie_frames");
     if (!speed || frames < 1) {
       this.last = null;
       return;
     }
     const dt = this.last === null ? 0 : (now - this.last) / 1000;
     this.last = now;
-    let position = this.position + dt * this.model.get("fps") * speed;
+    let position = this.position + dt * model.get("fps") * speed;
     const end = frames - 1;
     const done = speed > 0 ? position >= end : position <= 0;
     position = Math.min(Math.max(position, 0), end);
     this.position = position;
     const frame = speed > 0 ? Math.floor(position + 1e-6) : Math.ceil(position - 1e-6);
     this.own = true;
-    if (frame !== this.model.get("frame")) this.model.set("frame", frame);
-    if (done) this.model.set("speed", 0);
+    if (frame !== model.get("frame")) model.set("frame", frame);
+    if (done) model.set("speed", 0);
     this.own = false;
     if (done || now - this.lastSync > 100) {
-      this.model.save_changes();
+      model.save_changes();
       this.lastSync = now;
     }
   }
 
   command(speed, frame) {
+    const model = this.model;
     if (frame !== undefined) {
-      const end = Math.max(this.model.get("movie_frames") - 1, 0);
-      this.model.set("speed", 0);
-      this.model.set("frame", Math.min(Math.max(frame, 0), end));
+      const end = Math.max(model.get("movie_frames") - 1, 0);
+      model.set("speed", 0);
+      model.set("frame", Math.min(Math.max(frame, 0), end));
     } else {
-      this.model.set("speed", speed);
+      model.set("speed", speed);
     }
-    this.model.save_changes();
+    model.save_changes();
   }
 }
 
-const players = new WeakMap();
+const players = new Map();
 function playerOf(model) {
-  let player = players.get(model);
+  const key = model.get("_id");
+  let player = players.get(key);
   if (!player) {
-    player = new Player(model);
-    players.set(model, player);
+    player = new Player(key);
+    players.set(key, player);
   }
   return player;
 }
@@ -220,7 +241,7 @@ class View {
     for (const [name, handler] of Object.entries(this.handlers)) model.on(name, handler);
     this.tick = (now) => this.render(now);
     addTick(this.tick);
-    this.player.attach();
+    this.player.attach(model);
     el.vrs = this;
     model.send({ type: "ready", view: this.id });
   }
@@ -430,7 +451,7 @@ class View {
 
   dispose() {
     ticks.delete(this.tick);
-    this.player.detach();
+    this.player.detach(this.model);
     for (const [name, handler] of Object.entries(this.handlers)) this.model.off(name, handler);
     this.resizer.disconnect();
     this.viewer.set_3d_pane_size = () => {};

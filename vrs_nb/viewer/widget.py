@@ -14,6 +14,7 @@ never waits for an answer.
 from __future__ import annotations
 
 import itertools
+import uuid
 from pathlib import Path
 from typing import Callable
 
@@ -57,6 +58,7 @@ class MeshcatWidget(anywidget.AnyWidget):
     _esm = _HERE / "widget.js"
     _css = _HERE / "widget.css"
 
+    _id = traitlets.Unicode().tag(sync=True)  # one movie clock per model, however many views
     height = traitlets.Int(480).tag(sync=True)
     camera = traitlets.Dict().tag(sync=True)
     _view_camera = traitlets.Dict().tag(sync=True)
@@ -70,7 +72,7 @@ class MeshcatWidget(anywidget.AnyWidget):
     camera_pose = traitlets.Instance(CameraPose, allow_none=True)
 
     def __init__(self, visualizer: Visualizer, *, height: int = 480, camera: CameraPose | None = None):
-        super().__init__(height=height)
+        super().__init__(height=height, _id=uuid.uuid4().hex)
         self.visualizer = visualizer
         self._created = next(_counter)
         self._pick_callbacks: list[Callable[[str, tuple | None], None]] = []
