@@ -61,6 +61,7 @@ def test_a_script_with_no_front_end_never_blocks_or_serves(tmp_path):
     run = subprocess.run([sys.executable, "-c", USE_EVERYTHING.replace("{tmp!r}", repr(str(tmp_path)))],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-3000:]
+    assert "Traceback" not in run.stderr, run.stderr[-3000:]  # e.g. in the flushing timer thread
     report = _report(run.stdout)
     assert report["picked"] == "block2"
     assert report["listening"] == [], f"the script listens on {report['listening']}"
@@ -86,7 +87,10 @@ def test_a_kernel_with_no_front_end_runs_the_view_like_nbmake(tmp_path):
     nb.cells = [nbformat.v4.new_code_cell(code), nbformat.v4.new_code_cell("views[0]"),
                 nbformat.v4.new_code_cell(KERNEL_PORTS)]
     NotebookClient(nb, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
-    outputs = "".join(o.get("text", "") for cell in nb.cells for o in cell.outputs if o.output_type == "stream")
+    streams = [o for cell in nb.cells for o in cell.outputs if o.output_type == "stream"]
+    errors = "".join(o["text"] for o in streams if o["name"] == "stderr")
+    assert "Traceback" not in errors and "Exception" not in errors, errors  # the flushing thread too
+    outputs = "".join(o["text"] for o in streams if o["name"] == "stdout")
     report = _report(outputs)
     ports = set(json.loads(next(line for line in outputs.splitlines() if line.startswith("PORTS"))[5:]))
     assert report["picked"] == "block2"

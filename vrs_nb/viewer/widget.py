@@ -64,7 +64,8 @@ class MeshcatWidget(anywidget.AnyWidget):
     _view_camera = traitlets.Dict().tag(sync=True)
     movie_frames = traitlets.Int(0).tag(sync=True)
     fps = traitlets.Float(30.0).tag(sync=True)
-    frame = traitlets.Int(0).tag(sync=True)
+    # No echo: while the movie plays, an echo of a frame sent 100 ms ago would set the clock back.
+    frame = traitlets.Int(0).tag(sync=True, echo_update=False)
     speed = traitlets.Float(0.0).tag(sync=True)
 
     picked = traitlets.Unicode("")
