@@ -102,8 +102,8 @@ def object_geometry(obj) -> mg.Geometry:
         return mg.Box(tuple(size))
     if obj.shape == "cylinder":
         return ZCylinder(float(size[2]), float(size[0]) / 2.0)
-    # A mesh is shown as the collision world loads it (Coal's loader, scaled by size).
-    bvh = coal.MeshLoader().load(str(obj.mesh_path), np.asarray(obj.size, dtype=float))
+    # A mesh is shown as the collision world loads it (a file in mm, scaled by size).
+    bvh = coal.MeshLoader().load(str(obj.mesh_path), size)
     faces = [[bvh.tri_indices(i)[k] for k in range(3)] for i in range(bvh.num_tris)]
     return mg.TriangularMeshGeometry(np.asarray(bvh.vertices()), np.asarray(faces))
 
