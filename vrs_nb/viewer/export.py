@@ -11,10 +11,9 @@ from __future__ import annotations
 import base64
 import html
 import json
-import os
-import tempfile
 from pathlib import Path
 
+from ..fileio import write_text_atomic
 from .cameras import CameraPose
 from .visualizer import Scene, Visualizer, pack_offsets
 from .widget import viewer_bundle
@@ -90,13 +89,4 @@ def scene_html(scene: Scene, *, title: str = "vrs_nb", height: int = 600, camera
 def write_html(source: Visualizer | Scene, path, **options) -> None:
     """Write the standalone page of a scene to ``path`` (atomically); options as ``scene_html``."""
     scene = source.scene if isinstance(source, Visualizer) else source
-    text = scene_html(scene, **options)
-    path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
+    write_text_atomic(path, scene_html(scene, **options))
