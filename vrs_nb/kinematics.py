@@ -26,6 +26,7 @@ from .pose import Pose
 JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
 _LIMIT_SLACK = 1e-9  # [rad] a value this close to a limit counts as inside
 _HALF_PI = math.pi / 2
+_BATCH_BLOCK = 2048  # targets per block of ik_batch (about 2 MB of work arrays)
 _CHECK_ORDER = (2, 1, 0, 3, 4)  # elbow first: the elbow-down branch fails there at once
 _TAU = math.tau
 
@@ -182,38 +183,51 @@ class ClosedFormIK:
             facing/elbow-down, back/elbow-up, back/elbow-down; valid (N, 4) says
             which branch exists inside the limits.
         """
-        poses = np.asarray(poses, dtype=float)
+        poses = np.asarray(poses, dtype=float).reshape(-1, 5)
+        q = np.empty((len(poses), 4, 5))
+        valid = np.empty((len(poses), 4), dtype=bool)
+        for start in range(0, len(poses), _BATCH_BLOCK):  # blocks that stay in the CPU cache
+            block = slice(start, start + _BATCH_BLOCK)
+            q[block], valid[block] = self._ik_block(poses[block])
+        return q, valid
+
+    def _ik_block(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(poses)
         x, y, z = poses[:, 0], poses[:, 1], poses[:, 2]
         pitch, roll = np.radians(poses[:, 3]), np.radians(poses[:, 4])
         rho = np.hypot(x, y)
         heading = np.where(rho > 1e-9, np.arctan2(y, x), _HALF_PI)
         l2, l3, l4 = self._l2, self._l3, self._l4
-        q = np.empty((n, 4, 5))
-        valid = np.empty((n, 4), dtype=bool)
         lo = np.array(self._lo) - _LIMIT_SLACK
         hi = np.array(self._hi) + _LIMIT_SLACK
-        for side, facing in enumerate((True, False)):
-            radial = rho if facing else -rho
-            a3 = pitch if facing else math.pi - pitch
-            r = roll if facing else roll - math.pi
-            h = heading if facing else heading + math.pi
-            rw = radial - l4 * np.cos(a3)
-            zw = z - self._h - l4 * np.sin(a3)
+        # the back branch mirrors the front one: radial -rho, a3 = pi - pitch (same sine,
+        # opposite cosine), heading and roll half a turn on; the elbow-down branch
+        # mirrors the elbow-up one (e -> -e): every trig call is shared
+        l4_cos, zw = l4 * np.cos(pitch), z - self._h - l4 * np.sin(pitch)
+        raw = np.empty((n, 4, 5))
+        closes = np.empty((n, 4), dtype=bool)
+        for side, sign in enumerate((1.0, -1.0)):
+            rw = sign * (rho - l4_cos)
             c = (rw * rw + zw * zw - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
-            closes = np.abs(c) <= 1.0
             e_up = -np.arccos(np.clip(c, -1.0, 1.0))
             base_angle = np.arctan2(zw, rw)
-            for k, e in enumerate((e_up, -e_up)):
-                s = base_angle - np.arctan2(l3 * np.sin(e), l2 + l3 * np.cos(e))
-                raw = np.stack((h - _HALF_PI, s, e, a3 - s - e + _HALF_PI, r), axis=1)
-                qq = raw - _TAU * np.round(raw / _TAU)
-                if self._wide_range:  # a wrapped value may fit one turn up or down
-                    for shift in (_TAU, -_TAU):
-                        qq = np.where((qq < lo) | (qq > hi), qq + shift, qq)
-                ok = closes & np.all((qq >= lo) & (qq <= hi), axis=1)
-                q[:, 2 * side + k] = qq
-                valid[:, 2 * side + k] = ok
+            bend = np.arctan2(l3 * np.sin(e_up), l2 + l3 * np.cos(e_up))
+            a3 = pitch if sign > 0 else math.pi - pitch
+            for k, e_sign in enumerate((1.0, -1.0)):
+                b = 2 * side + k
+                e = e_sign * e_up
+                s = base_angle - e_sign * bend
+                raw[:, b, 0] = heading + (side * math.pi - _HALF_PI)
+                raw[:, b, 1] = s
+                raw[:, b, 2] = e
+                raw[:, b, 3] = a3 - s - e + _HALF_PI
+                raw[:, b, 4] = roll - side * math.pi
+                closes[:, b] = np.abs(c) <= 1.0
+        q = raw - _TAU * np.round(raw * (1.0 / _TAU))
+        if self._wide_range:  # a wrapped value may fit one turn up or down
+            for shift in (_TAU, -_TAU):
+                q = np.where((q < lo) | (q > hi), q + shift, q)
+        valid = closes & np.all((q >= lo) & (q <= hi), axis=2)
         return q, valid
 
 
