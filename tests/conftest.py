@@ -20,3 +20,12 @@ def robot() -> RVM1:
 @pytest.fixture(scope="session")
 def appendix_dir() -> Path:
     return APPENDIX
+
+
+@pytest.fixture
+def app(robot, appendix_dir):
+    """The VRS app on the blocks workcell, no front end."""
+    from vrs_nb.session import Session
+    from vrs_nb.ui import VRS
+
+    return VRS(Session.open(appendix_dir.parent / "blocks", robot))

@@ -19,25 +19,9 @@ from vrs_nb.session import Session
 from vrs_nb.ui import VRS
 from vrs_nb.viewer.cameras import CameraPose
 from vrs_nb.workcell import Workcell
+from widget_finder import click, walk
 
 
-def walk(widget):
-    yield widget
-    for child in getattr(widget, "children", ()):
-        yield from walk(child)
-
-
-def find(root, label: str, kind=widgets.Button):
-    """The one widget of ``kind`` under ``root`` whose caption or tooltip is ``label``."""
-    found = [w for w in walk(root) if isinstance(w, kind)
-             and label in (getattr(w, "description", None), getattr(w, "tooltip", None))]
-    assert len(found) == 1, f"{len(found)} widgets labelled {label!r}"
-    return found[0]
-
-
-def click(root, label: str, times: int = 1) -> None:
-    for _ in range(times):
-        find(root, label).click()
 
 
 @pytest.fixture

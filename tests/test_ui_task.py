@@ -12,36 +12,14 @@ import ipywidgets as widgets
 import numpy as np
 import pytest
 
-from vrs_nb.session import Session
-from vrs_nb.ui import VRS
+from widget_finder import click, find
 
 # §5.2.4: where the blocks end up (bottom centre [mm], rotation [deg])
 PYRAMID = {"block1": (300, -60, 0, 0), "block2": (300, 0, 0, 0), "block3": (300, 60, 0, 0),
            "block4": (300, 30, 40, 0), "block5": (300, -30, 40, 0), "block6": (300, 0, 80, 0)}
 
 
-def walk(widget):
-    yield widget
-    for child in getattr(widget, "children", ()):
-        yield from walk(child)
 
-
-def find(root, label: str, kind=widgets.Button):
-    """The one widget of ``kind`` under ``root`` whose caption or tooltip is ``label``."""
-    found = [w for w in walk(root) if isinstance(w, kind)
-             and label in (getattr(w, "description", None), getattr(w, "tooltip", None))]
-    assert len(found) == 1, f"{len(found)} widgets labelled {label!r}"
-    return found[0]
-
-
-def click(root, label: str, times: int = 1) -> None:
-    for _ in range(times):
-        find(root, label).click()
-
-
-@pytest.fixture
-def app(robot, appendix_dir) -> VRS:
-    return VRS(Session.open(appendix_dir.parent / "blocks", robot))
 
 
 def bottom_centre(obj) -> tuple[float, float, float]:
