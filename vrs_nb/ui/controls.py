@@ -59,6 +59,25 @@ class Actions:
         return button
 
 
+def object_picker(session, actions: Actions) -> widgets.Dropdown:
+    """The workcell object picker (task and workcell panels): picking one selects it in the
+    session; the list follows the workcell's objects (e.g. after WORKCELL READ)."""
+    def options():
+        return [(NOTHING, "")] + [(n, n) for n in session.workcell.names]
+
+    picker = widgets.Dropdown(options=options(), value="", description="object",
+                              layout=widgets.Layout(width="230px"), style={"description_width": "50px"})
+    picker.observe(lambda c: actions.run(lambda: session.select(c["new"] or None)), names="value")
+
+    def follow(_change) -> None:
+        if list(picker.options) != options():
+            picker.options = options()
+            picker.value = session.selected or ""
+
+    session.observe(follow, names=["revision"])
+    return picker
+
+
 def row(*children) -> widgets.HBox:
     """Widgets side by side (wrapping when the panel is narrow)."""
     return widgets.HBox(list(children), layout=widgets.Layout(flex_flow="row wrap", align_items="center"))

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..units import mm_to_m
 from ..viewer.scene import object_geometry
-from .controls import NOTHING, WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
+from .controls import object_picker, WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
 
 TARGET = "overlays/task_target"  # the see-through copy of the active object at its target
 TARGET_OPACITY = 0.35
@@ -41,10 +41,7 @@ class TaskPanel:
         self.session, self.scene = session, scene
         act = self.actions = Actions(session)
         names = list(session.workcell.names)
-        self.obj = widgets.Dropdown(options=[(NOTHING, "")] + [(n, n) for n in names], value="",
-                                    description="object", layout=widgets.Layout(width="230px"),
-                                    style={"description_width": "50px"})
-        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"] or None)), names="value")
+        self.obj = object_picker(session, act)
         self.where = widgets.HTML()
 
         self.target = {name: widgets.FloatText(value=0.0, description=name, step=1.0,
@@ -163,6 +160,9 @@ class TaskPanel:
                             f"bottom z {lo[2]:.1f} mm, rotation {obj.rz:.1f}\u00b0</small>")
 
     def _show_program(self, _change=None) -> None:
+        names = list(self.session.workcell.names)
+        if list(self.other.options) != names:  # another workcell was read
+            self.other.options = names
         chosen = self.program.index
         options = [(f"{i + 1:>3}. {task}", i) for i, task in enumerate(self.session.tasks)]
         self.program.options = options

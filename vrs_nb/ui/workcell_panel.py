@@ -15,7 +15,7 @@ from __future__ import annotations
 import ipywidgets as widgets
 import numpy as np
 
-from .controls import (NOTHING, Actions, ColourEditor, StatusLine, label, row, stepper,
+from .controls import (object_picker, Actions, ColourEditor, StatusLine, label, row, stepper,
                        steps_input, title, to_levels)
 
 AXES = ("X", "Y", "Z", "rotation")
@@ -33,11 +33,7 @@ class WorkcellPanel:
     def __init__(self, session, scene):
         self.session, self.scene = session, scene
         act = self.actions = Actions(session)
-        names = list(session.workcell.names)
-        self.obj = widgets.Dropdown(options=[(NOTHING, "")] + [(n, n) for n in names], value="",
-                                    description="object", layout=widgets.Layout(width="230px"),
-                                    style={"description_width": "50px"})
-        self.obj.observe(lambda c: self.actions.run(lambda: session.select(c["new"] or None)), names="value")
+        self.obj = object_picker(session, act)
         self.axis = widgets.ToggleButtons(options=AXES, value="X", style={"button_width": "76px"})
         self.steps = steps_input("steps taken by one click")
         move = stepper(act, "move", 1.0, 0.1, "", self.step)
