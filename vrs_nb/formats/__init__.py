@@ -1,1 +1,19 @@
 """File formats of the VRS: points.pts, trajectories, workcells, lights, device files, tasks."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..exceptions import FileFormatError
+
+
+def number_field(text: str, path: str | Path, line: int, field: str) -> float:
+    """The finite number in field ``field`` of line ``line`` of ``path``, or a ``FileFormatError`` naming them."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value):
+        raise FileFormatError(path, line, f"not a number: {text!r}", field=field)
+    return value

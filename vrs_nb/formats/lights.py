@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
+from . import number_field
 from ..exceptions import FileFormatError, WorkcellError
 from ..fileio import write_text_atomic
 
@@ -69,15 +70,7 @@ def read_lights(path) -> list[Light]:
         if len(fields) != len(FIELDS):
             raise FileFormatError(path, number, f"{len(fields)} numbers, expected {len(FIELDS)} ("
                                   + " ".join(FIELDS) + ")")
-        values = []
-        for name, text in zip(FIELDS, fields):
-            try:
-                value = float(text)
-            except ValueError:
-                value = math.nan
-            if not math.isfinite(value):
-                raise FileFormatError(path, number, f"not a number: {text!r}", field=name)
-            values.append(value)
+        values = [number_field(text, path, number, name) for name, text in zip(FIELDS, fields)]
         try:
             lights.append(Light(tuple(values[0:3]), tuple(values[3:6]), values[6]))
         except WorkcellError as exc:

@@ -28,6 +28,7 @@ from typing import Iterable
 
 import numpy as np
 
+from . import number_field
 from ..controlpoints import ACC_RANGE, VEL_RANGE, ControlPoint
 from ..exceptions import FileFormatError, JointLimitError
 from ..fileio import write_text_atomic
@@ -78,13 +79,7 @@ def read_points(path, robot=None) -> list[ControlPoint]:
         row = dict(zip(header, fields))
 
         def value(column: str) -> float:
-            try:
-                v = float(row[column])
-            except ValueError:
-                v = math.nan
-            if not math.isfinite(v):
-                raise FileFormatError(path, index, f"not a number: {row[column]!r}", field=column)
-            return v
+            return number_field(row[column], path, index, column)
 
         expected = len(points) + 1
         if row["POINT"] != str(expected):

@@ -14,11 +14,11 @@ defaults to 0. Reading is all-or-nothing: a bad line raises
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
+from . import number_field
 from ..controlpoints import ControlPoint
 from ..exceptions import ControlPointError, FileFormatError
 from ..fileio import write_text_atomic
@@ -63,13 +63,7 @@ def _parse_line(words: list[str], path, line: int):
         raise FileFormatError(path, line, detail, field)
 
     def num(text: str, field: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            fail(f"{text!r} is not a number", field)
-        if not math.isfinite(value):
-            fail(f"{text!r} is not a finite number", field)
-        return value
+        return number_field(text, path, line, field)
 
     if keyword == "PUT":
         if len(args) >= 2 and args[1].upper() == "AT":

@@ -29,6 +29,7 @@ import math
 from pathlib import Path
 from typing import Iterable
 
+from . import number_field
 from ..exceptions import FileFormatError, WorkcellError
 from ..workcell import DEFAULT_SIZE, WorkcellObject
 from ..fileio import write_text_atomic
@@ -150,12 +151,7 @@ def _read_row(path: Path, number: int, section: str, fields: list[str],
     else:
         numeric = list(zip(columns[2:], fields[2:]))
     for column, text in numeric:
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not math.isfinite(value):
-            raise FileFormatError(path, number, f"not a number: {text!r}", field=column)
+        value = number_field(text, path, number, column)
         if section == "COLOR" and (value != int(value) or not 0 <= value <= COLOR_SCALE):
             raise FileFormatError(path, number, f"{text!r} is not a whole number 0..{COLOR_SCALE}", field=column)
         values.append(int(value) if section == "COLOR" else value)
