@@ -16,7 +16,7 @@ import time
 import numpy as np
 import pinocchio as pin
 
-from vrs_nb import RVM1, Pose
+from vrs_nb import RVM1
 from vrs_nb.numeric_ik import solve_dls
 
 
