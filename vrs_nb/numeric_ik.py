@@ -50,9 +50,11 @@ def solve_dls(model: pin.Model, data: pin.Data, frame_id: int, target: pin.SE3, 
     for _ in range(restarts):
         if result.success:
             break
-        result = _solve_from(model, data, frame_id, target, rng.uniform(lower, upper), tolerance,
-                             max_iterations, damping, max_step)
-        iterations += result.iterations
+        attempt = _solve_from(model, data, frame_id, target, rng.uniform(lower, upper), tolerance,
+                              max_iterations, damping, max_step)
+        iterations += attempt.iterations
+        if attempt.error < result.error:  # keep the closest attempt
+            result = attempt
     result.iterations = iterations
     return result
 
