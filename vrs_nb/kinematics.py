@@ -22,6 +22,7 @@ import numpy as np
 
 from .exceptions import Unreachable
 from .pose import Pose
+from .units import wrap_angle
 
 JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
 _LIMIT_SLACK = 1e-9  # [rad] a value this close to a limit counts as inside
@@ -65,7 +66,7 @@ class ClosedFormIK:
         x, y = radial * math.cos(heading), radial * math.sin(heading)
         if radial < 0.0:  # tool point behind the waist axis: seen from the point, pitch mirrors
             a3, r = math.pi - a3, r + math.pi
-        return Pose(x, y, z, math.degrees(_wrap(a3)), math.degrees(_wrap(r)))
+        return Pose(x, y, z, math.degrees(wrap_angle(a3)), math.degrees(wrap_angle(r)))
 
     def fk_batch(self, q: np.ndarray) -> np.ndarray:
         """Tool poses (N, 5) [mm, deg] of configurations ``q`` (N, >=5) [rad]."""
@@ -229,11 +230,6 @@ class ClosedFormIK:
                 q = np.where((q < lo) | (q > hi), q + shift, q)
         valid = closes & np.all((q >= lo) & (q <= hi), axis=2)
         return q, valid
-
-
-def _wrap(a: float) -> float:
-    w = math.remainder(a, _TAU)
-    return math.pi if w == -math.pi else w
 
 
 def _wrap_array(a: np.ndarray) -> np.ndarray:

@@ -17,3 +17,9 @@ def number_field(text: str, path: str | Path, line: int, field: str) -> float:
     if not math.isfinite(value):
         raise FileFormatError(path, line, f"not a number: {text!r}", field=field)
     return value
+
+
+def fixed_field(value: float, decimals: int) -> str:
+    """``value`` with exactly ``decimals`` places, as the thesis's files write numbers (never ``-0.000``)."""
+    text = f"{value:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text

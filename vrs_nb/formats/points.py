@@ -28,7 +28,7 @@ from typing import Iterable
 
 import numpy as np
 
-from . import number_field
+from . import fixed_field, number_field
 from ..controlpoints import ACC_RANGE, VEL_RANGE, ControlPoint
 from ..exceptions import FileFormatError, JointLimitError
 from ..fileio import write_text_atomic
@@ -126,13 +126,8 @@ def write_points(path, points: Iterable[ControlPoint], title: str = DEFAULT_TITL
     header = COLUMNS + ((MOTION_COLUMN,) if extended else ())
     out = [title, "", "\t".join(header)]
     for n, p in enumerate(points, start=1):
-        fields = [str(n), _fixed(p.vel, 2), _fixed(p.acc, 2), *(_fixed(v, 3) for v in p.q), _fixed(p.gripper, 3)]
+        fields = [str(n), fixed_field(p.vel, 2), fixed_field(p.acc, 2), *(fixed_field(v, 3) for v in p.q), fixed_field(p.gripper, 3)]
         if extended:
             fields.append(_CODE[(p.straight, p.stop)])
         out.append("\t".join(fields))
     write_text_atomic(path, "\n".join(out) + "\n", encoding="ascii")
-
-
-def _fixed(value: float, decimals: int) -> str:
-    text = f"{value:.{decimals}f}"
-    return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.000"

@@ -29,7 +29,7 @@ import math
 from pathlib import Path
 from typing import Iterable
 
-from . import number_field
+from . import fixed_field, number_field
 from ..exceptions import FileFormatError, WorkcellError
 from ..workcell import DEFAULT_SIZE, WorkcellObject
 from ..fileio import write_text_atomic
@@ -176,14 +176,9 @@ def write_workcell_obj(path, objects: Iterable[WorkcellObject], title: str = TIT
         return out
 
     lines = [title]
-    lines += section("POSITION", lambda o: (_fixed(v, 3) for v in o.position))
-    lines += section("ORIENTATION", lambda o: (_fixed(v, 5) for v in o.quaternion))
+    lines += section("POSITION", lambda o: (fixed_field(v, 3) for v in o.position))
+    lines += section("ORIENTATION", lambda o: (fixed_field(v, 5) for v in o.quaternion))
     lines += section("COLOR", lambda o: (str(int(math.floor(c * COLOR_SCALE + 0.5))) for c in o.color))
-    lines += section("SHAPE", lambda o: (o.shape, *(_fixed(v, 3) for v in o.size),
+    lines += section("SHAPE", lambda o: (o.shape, *(fixed_field(v, 3) for v in o.size),
                                           *([o.mesh_file] if o.mesh_file else [])))
     write_text_atomic(path, "\n".join(lines) + "\n")
-
-
-def _fixed(value: float, decimals: int) -> str:
-    text = f"{value:.{decimals}f}"
-    return text[1:] if text.startswith("-") and float(text) == 0.0 else text  # no "-0.000"
