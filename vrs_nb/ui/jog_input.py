@@ -13,9 +13,10 @@ and answers each so the browser sends the next only then.
   message line says which). All ticks of one hold are one undo step.
 - A gamepad (the 6-DOF "spaceball" of §4.2.2 is today a 3D mouse the browser
   shows as a gamepad) drives the Cartesian jog: X, Y, Z at up to
-  ``PAD_MM_PER_S`` [mm/s] and pitch, roll at ``PAD_DEG_PER_S`` [deg/s] at full
-  deflection, times ``pad_speed``; the browser applies the dead zone. Buttons
-  0, 1, 2: close, open, START/END.
+  ``pad_mm_per_s`` [mm/s] (the "gamepad" slider under the app's tabs, default
+  ``PAD_MM_PER_S``) and pitch, roll at ``PAD_DEG_PER_S`` [deg/s] scaled alike, at
+  full deflection; the browser applies the dead zone. Buttons 0, 1, 2: close,
+  open, START/END.
 """
 
 from __future__ import annotations
@@ -23,11 +24,15 @@ from __future__ import annotations
 import time
 from typing import Callable
 
+import ipywidgets as widgets
+import traitlets
+
 JOINT_KEYS = ("1", "2", "3", "4", "5")  # the path panel's joints, in order
 HOLD_RATE = 20.0  # steps per second while a jog button is held
 MAX_TICK_STEPS = 10  # at most this many steps per tick, however late the tick
-PAD_MM_PER_S = 40.0  # tool speed [mm/s] at full deflection, pad_speed 1
-PAD_DEG_PER_S = 30.0  # pitch and roll speed [deg/s] at full deflection
+PAD_MM_PER_S = 40.0  # default tool speed [mm/s] at full deflection
+PAD_MM_PER_S_RANGE = (1.0, 200.0)  # [mm/s] what the gamepad slider offers
+PAD_DEG_PER_S = 30.0  # pitch and roll speed [deg/s] at full deflection and the default tool speed
 MAX_PAD_DT = 0.2  # [s] a tick moves at most this long's worth (the kernel was busy)
 
 # (keys as the "?" overlay shows them, what they do); KEYS below are the browser's names.
@@ -49,19 +54,40 @@ KEY_MAP = (
 )
 
 
-class JogInput:
+class JogInput(traitlets.HasTraits):
     """The app's keyboard, hold and gamepad input for ``app`` (a ``VRS``).
 
     Attributes:
         fine: whether key jogs take the fine steps.
-        pad_speed: scale of the gamepad's speeds (1 = ``PAD_MM_PER_S``, ``PAD_DEG_PER_S``).
+        pad_mm_per_s: the gamepad's tool speed at full deflection [mm/s] (a trait; pitch and
+            roll turn at ``PAD_DEG_PER_S`` times ``pad_mm_per_s / PAD_MM_PER_S``).
+        pad_slider: the slider that sets it, its value shown in mm/s; widget: the slider's row.
     """
 
+    pad_mm_per_s = traitlets.Float(PAD_MM_PER_S)
+
+    @traitlets.validate("pad_mm_per_s")
+    def _valid_pad_speed(self, proposal) -> float:
+        value = proposal["value"]
+        lo, hi = PAD_MM_PER_S_RANGE
+        if not lo <= value <= hi:
+            raise traitlets.TraitError(f"gamepad speed {value!r} mm/s is outside {lo:g}..{hi:g} mm/s")
+        return value
+
     def __init__(self, app):
+        super().__init__()
         self.app = app
         self.session = app.session
         self.fine = False
-        self.pad_speed = 1.0
+        lo, hi = PAD_MM_PER_S_RANGE
+        self.pad_slider = widgets.FloatSlider(
+            value=self.pad_mm_per_s, min=lo, max=hi, step=1.0, description="gamepad",
+            tooltip="tool speed of the gamepad / 3D mouse jog at full deflection [mm/s]",
+            readout=True, readout_format=".0f", continuous_update=False,
+            style={"description_width": "64px"}, layout=widgets.Layout(width="300px"))
+        widgets.link((self, "pad_mm_per_s"), (self.pad_slider, "value"))
+        self.widget = widgets.HBox([self.pad_slider, widgets.Label("mm/s")],
+                                   layout=widgets.Layout(align_items="center"))
         self._holds: dict[str, Callable[[int], object]] = {}
         self._hold_times: dict[str, float] = {}
         self._last_pad: float | None = None
@@ -140,7 +166,7 @@ class JogInput:
         self._last_pad = now
         self._pad_serial += idle
         s, run = self.session, self.app.path_panel.actions.run
-        scale = self.pad_speed * dt
+        scale = self.pad_mm_per_s / PAD_MM_PER_S * dt
         moves = [(lambda a=axis, v=value: s.translate(a, v * PAD_MM_PER_S * scale))
                  for axis, value in zip("xyz", axes[:3]) if value]
         if len(axes) > 3 and axes[3]:
