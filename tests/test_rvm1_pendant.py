@@ -9,10 +9,12 @@ import math
 import numpy as np
 import pytest
 
+from vrs_nb.exceptions import ControllerError
 from vrs_nb.rvm1.controller import VirtualController, parse_pose_reply
 from vrs_nb.rvm1.link import Link, SerialSettings
 from vrs_nb.rvm1.pendant import TeachPendant
 from vrs_nb.rvm1.pty import PtyServer
+from vrs_nb.units import rad_to_deg
 
 START = ("PD 1, 300, 100, 150, -90, 0", "MO 1")
 
@@ -143,3 +145,74 @@ def test_a_pendant_move_is_undone_like_a_jog_and_the_box_goes_on_from_there(robo
     assert np.allclose(panel.controller.q, np.radians([5.0, 5.0, 0, 0, 0]))
     assert np.allclose(session.q, panel.controller.q)
     assert "session.follow(" in session.script()
+
+
+class FakeLink:
+    """Stands in for an open ``Link``: the robot's controller gets every command, checked as
+    ``Link.checked`` does (a refused one raises, as ER 2 would)."""
+
+    def __init__(self, robot):
+        self.robot = VirtualController(robot)
+        self.sent: list[str] = []
+
+    def checked(self, cmd):
+        self.sent.append(str(cmd))
+        reply = self.robot.execute(cmd)
+        if self.robot.error_code:
+            raise ControllerError(self.robot.error_code, cmd.line, str(cmd), self.robot.error_detail)
+        return reply
+
+
+def hold(app, key: str, serial: str, times) -> list[bool]:
+    """Hold a pendant key in the app: one hold tick at each time [s] (the browser sends the next
+    tick only when the kernel has answered the last); the release: no more ticks."""
+    button = app.pendant_panel.keys[key]
+    return [app.input.hold_tick(button.model_id, serial, now=t) for t in times]
+
+
+def test_a_held_key_jogs_on_until_released_at_the_live_links_speed(app, robot):
+    panel = app.pendant_panel
+    link = FakeLink(robot)
+    panel.pendant.link, panel.pendant.jog_speed = link, 9
+    panel.switch.value = True
+    panel.press("NST")
+    panel.press("B+")  # a click: one 5 deg jog step
+    # held: 1 step at once, then 20 steps/s of 1 deg: 0.1 s -> 2, 0.15 s more -> 3
+    assert hold(app, "B+", "h1", (10.0, 10.1, 10.25)) == [True, True, True]
+    assert link.sent == ["SP 3", "NT", "DJ 1, 5.0", "DJ 1, 1.0", "DJ 1, 2.0", "DJ 1, 3.0"]
+    assert rad_to_deg(app.session.q[0]) == pytest.approx(11.0) and link.robot.speed == 3
+    assert np.allclose(link.robot.q, panel.controller.q)  # the robot went where the box's controller did
+    assert hold(app, "B-", "h2", (20.0,)) == [True]  # a new hold starts again with one step
+    assert link.sent[-1] == "DJ 1, -1.0" and rad_to_deg(app.session.q[0]) == pytest.approx(10.0)
+    app.session.undo()  # one hold is one undo step
+    assert rad_to_deg(app.session.q[0]) == pytest.approx(11.0)
+    panel.press("XYZ")
+    before = wh(panel.pendant)
+    # the S-/Y- key in XYZ: DS by 2 mm a step (the arm, stretched out along y, pulls in)
+    assert hold(app, "S-", "h3", (30.0, 30.05)) == [True, True]
+    assert link.sent[-2:] == ["DS 0.0, -2.0, 0.0", "DS 0.0, -2.0, 0.0"]
+    assert wh(panel.pendant)[1] == pytest.approx(before[1] - 4.0, abs=0.051)  # WH: 0.1 mm resolution
+
+
+def test_a_held_joint_key_stops_on_the_joint_limit_without_an_error(app, robot):
+    panel = app.pendant_panel
+    panel.switch.value = True
+    panel.press("NST")
+    lower, upper = robot.limits
+    limit = rad_to_deg(float(upper[0]))
+    ticks = hold(app, "B+", "h1", [0.5 * k for k in range(40)])  # 10 steps (10 deg) a tick at most
+    assert ticks[-1] is False and ticks.count(True) == int(limit // 10)  # whole ticks, then the short one
+    assert rad_to_deg(app.session.q[0]) == pytest.approx(limit, abs=1e-9)
+    assert not panel.controller.error_code and "waist at its upper limit" in app.session.message
+    stopped = len(panel.pendant.sent)
+    assert hold(app, "B+", "h2", (40.0,)) == [False] and len(panel.pendant.sent) == stopped  # nothing more sent
+    assert hold(app, "B-", "h3", (41.0,)) == [True]  # the other way is free
+
+
+def test_a_held_key_on_a_box_switched_off_or_in_error_mode_sends_nothing(box):
+    assert box.hold("B+", 3).commands == [] and box.hold("B+", 3).steps_done == 0
+    press(box, "ON", "MOVE", "9", "ENT")  # position 9 is not defined: error mode II
+    held = box.hold("S+", 2)
+    assert held.commands == [] and held.steps_done == 0 and "RESET" in held.reason
+    with pytest.raises(ValueError, match="'NST' does not jog while held"):
+        box.hold("NST", 1)

@@ -86,7 +86,8 @@ class VRS:
                                 layout=widgets.Layout(width="100%"))
         self.tabs.observe(self._tab_shown, names="selected_index")
         self.input = JogInput(self)
-        for button, jog in self.path_panel.jog_buttons:
+        pendant_jogs = self.pendant_panel.jog_buttons if self.pendant_panel is not None else []
+        for button, jog in [*self.path_panel.jog_buttons, *pendant_jogs]:
             self.input.holdable(button, jog)
         self.toolbar = self._toolbar()
         panels = widgets.VBox([self.toolbar, self.tabs, self.input.widget], layout=widgets.Layout(

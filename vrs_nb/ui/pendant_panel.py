@@ -5,6 +5,8 @@ the Movemaster commands a real teaching box causes to the virtual controller
 (and, when a live link is given, the same ones to the robot, at most at speed
 level 3), and the 3D view follows the virtual controller (``session.follow``).
 Keys are buttons of the widget only: nothing listens to the page's keyboard.
+In the app a jog key held down jogs on until released (``jog_buttons``, given
+to the app's hold machinery: ``TeachPendant.hold``); a click is one jog step.
 The display shows what the box's display shows; below it, the commands sent.
 """
 
@@ -16,7 +18,7 @@ import ipywidgets as widgets
 import numpy as np
 
 from ..rvm1.controller import VirtualController
-from ..rvm1.pendant import TeachPendant
+from ..rvm1.pendant import JOG_KEYS, Held, TeachPendant
 from .controls import Actions, StatusLine, row, title
 
 KEY_WIDTH = "62px"
@@ -36,7 +38,8 @@ class PendantPanel:
 
     Attributes:
         widget, pendant (the ``TeachPendant``), controller, keys (key name -> button),
-        switch (the ON/OFF toggle), display, log.
+        switch (the ON/OFF toggle), display, log, jog_buttons ((button, jog(steps)) of
+        each jog key, for ``JogInput.holdable``).
     """
 
     def __init__(self, session, controller: VirtualController | None = None, link=None):
@@ -66,6 +69,8 @@ class PendantPanel:
             row(self._key("OPEN", width="80px"), self._key("CLOSE", width="80px"),
                 self.actions.button("RESET", self._reset, "the drive unit's RESET switch: RS", "116px")),
         ], layout=widgets.Layout(border="2px solid #777", padding="6px", width="fit-content"))
+        self.jog_buttons = [(self.keys[k], lambda steps, k=k: self.hold(k, steps)) for k in JOG_KEYS
+                            if k in self.keys]
         self.status = StatusLine(session)
         self.widget = widgets.VBox([title("RV-M1 teaching box"), box, title("sent"), self.log,
                                     self.status.widget])
@@ -74,6 +79,14 @@ class PendantPanel:
     def press(self, key: str) -> None:
         """Press a key of the box (as its button does)."""
         self.actions.run(lambda: self._press(key))
+
+    def hold(self, key: str, steps: int) -> Held:
+        """One tick of a held jog key: ``steps`` hold steps (``TeachPendant.hold``); the arm follows."""
+        self._take_over()
+        try:
+            return self.pendant.hold(key, steps)
+        finally:
+            self._follow()
 
     def refresh(self) -> None:
         """Show the box's display and the last commands sent."""
@@ -118,7 +131,7 @@ class PendantPanel:
     def _follow(self) -> None:
         c = self.controller
         if tuple(c.q) != tuple(self.session.q) or c.gripper != self.session.gripper:
-            self.session.follow(c.q, c.gripper)
+            self.session.follow(tuple(float(v) for v in c.q), float(c.gripper))  # plain values: a script line
         if self.pendant.message:
             self.session.message = self.pendant.message
         self.refresh()
