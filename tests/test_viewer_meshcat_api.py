@@ -31,7 +31,6 @@ from meshcat.tests import test_drawing
 from viewer_helpers import answering_view, png_bytes, by_path, decode
 from vrs_nb.exceptions import ViewError
 from vrs_nb.viewer import NoServerWarning, Visualizer
-from vrs_nb.viewer.visualizer import CAPTURE_TIMEOUT
 
 MESHCAT_TESTS = ["TestDrawing", "TestMeshStreams", "TestAnimation", "TestCameraAnimation", "TestStaticHTML",
                  "TestSetProperty", "TestTriangularMesh", "TestOrthographicCamera", "TestPerspectiveCamera"]
@@ -151,14 +150,14 @@ def test_set_cam_target_and_pos_send_what_newer_meshcat_sends():
 
 
 # ------------------------------------------------------------------ get_image
-def test_get_image_without_a_displayed_view_says_so_at_once():
+def test_get_image_without_a_displayed_view_says_so_at_once(monkeypatch):
     vis = Visualizer()
-    vis.view()  # made but never displayed: no browser said "ready"
-    start = time.monotonic()
+    view = vis.view()  # made but never displayed: no browser said "ready"
+    asked = []  # "at once": no view is asked for a picture, so nothing waits for one
+    monkeypatch.setattr(type(view), "capture", lambda self, *args, **kwargs: asked.append(args))
     with pytest.raises(ViewError, match="no view of this scene is displayed") as error:
         vis.get_image()
-    # not after waiting CAPTURE_TIMEOUT for an answer: half of it bounds any busy machine
-    assert error.value.reason == "no view" and time.monotonic() - start < CAPTURE_TIMEOUT / 2
+    assert error.value.reason == "no view" and asked == []
 
 
 def test_get_image_is_the_picture_the_browser_sends_back():

@@ -30,6 +30,8 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .units import deg_to_rad, m_to_mm, rad_to_deg
+
 SOLUTIONS_ENV = "VRS_COURSE_SOLUTIONS"
 CASES = 8  # random cases per exercise
 G = 9.81  # [m/s^2], Pinocchio's gravity
@@ -173,7 +175,7 @@ def same_angle(atol: float) -> Callable[[Any, Any], str | None]:
             diff = abs(math.remainder(float(got) - float(expected), math.tau))
         except (TypeError, ValueError):
             return f"expected an angle, got {type(got).__name__}"
-        return None if diff <= atol else f"off by {math.degrees(diff):.3g} deg"
+        return None if diff <= atol else f"off by {rad_to_deg(diff):.3g} deg"
 
     return compare
 
@@ -338,7 +340,7 @@ def _wrist_cases(rng):
 def _wrist_point(radial: float, z: float, pitch_deg: float) -> tuple[float, float]:
     """Wrist-pitch point (radial, height above the shoulder axis) [mm] of a tool point in the arm plane."""
     g = _robot().kinematics.geometry
-    a3 = math.radians(pitch_deg)
+    a3 = deg_to_rad(pitch_deg)
     return radial - g.hand * math.cos(a3), z - g.base_height - g.hand * math.sin(a3)
 
 
@@ -372,7 +374,7 @@ def _position_jacobian(q) -> np.ndarray:
     model, data = robot.model, robot.model.createData()
     full = robot.configuration(q)
     jac = pin.computeFrameJacobian(model, data, full, robot.tool_frame_id, pin.LOCAL_WORLD_ALIGNED)
-    return 1000.0 * jac[:3, [model.idx_vs[model.getJointId(n)] for n in robot.joint_names]]
+    return m_to_mm(jac[:3, [model.idx_vs[model.getJointId(n)] for n in robot.joint_names]])
 
 
 def _matrix_cases(rng):

@@ -22,7 +22,7 @@ import numpy as np
 
 from .exceptions import Unreachable
 from .pose import Pose
-from .units import wrap_angle
+from .units import deg_to_rad, rad_to_deg, wrap_angle
 
 JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
 # A value this close to a limit counts as inside it [rad; mm for the gripper]: the one slack of
@@ -68,7 +68,7 @@ class ClosedFormIK:
         x, y = radial * math.cos(heading), radial * math.sin(heading)
         if radial < 0.0:  # tool point behind the waist axis: seen from the point, pitch mirrors
             a3, r = math.pi - a3, r + math.pi
-        return Pose(x, y, z, math.degrees(wrap_angle(a3)), math.degrees(wrap_angle(r)))
+        return Pose(x, y, z, rad_to_deg(wrap_angle(a3)), rad_to_deg(wrap_angle(r)))
 
     def fk_batch(self, q: np.ndarray) -> np.ndarray:
         """Tool poses (N, 5) [mm, deg] of configurations ``q`` (N, >=5) [rad]."""
@@ -86,8 +86,8 @@ class ClosedFormIK:
         out[:, 0] = radial * np.cos(heading)
         out[:, 1] = radial * np.sin(heading)
         out[:, 2] = z
-        out[:, 3] = np.degrees(_wrap_array(a3))
-        out[:, 4] = np.degrees(_wrap_array(r))
+        out[:, 3] = rad_to_deg(_wrap_array(a3))
+        out[:, 4] = rad_to_deg(_wrap_array(r))
         return out
 
     # ------------------------------------------------------------------ IK
@@ -108,7 +108,7 @@ class ClosedFormIK:
                 branch needs a joint beyond a limit (which, by how many degrees).
         """
         x, y, z = float(pose.x), float(pose.y), float(pose.z)
-        pitch, roll = math.radians(pose.pitch), math.radians(pose.roll)
+        pitch, roll = deg_to_rad(pose.pitch), deg_to_rad(pose.roll)
         l2, l3, l4 = self._l2, self._l3, self._l4
         lo, hi = self._lo, self._hi
         rho = math.hypot(x, y)
@@ -170,10 +170,10 @@ class ClosedFormIK:
         limit = g.lower[j] if below else g.upper[j]
         return Unreachable(
             f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}, {pose.pitch:.1f}, {pose.roll:.1f}) needs "
-            f"{JOINTS[j]} = {math.degrees(value):.1f} deg, {math.degrees(excess):.1f} deg beyond its "
-            f"{'lower' if below else 'upper'} limit {math.degrees(limit):.1f} deg",
-            pose=pose, reason="limit", joint=JOINTS[j], limit_deg=math.degrees(limit),
-            excess_deg=math.degrees(excess))
+            f"{JOINTS[j]} = {rad_to_deg(value):.1f} deg, {rad_to_deg(excess):.1f} deg beyond its "
+            f"{'lower' if below else 'upper'} limit {rad_to_deg(limit):.1f} deg",
+            pose=pose, reason="limit", joint=JOINTS[j], limit_deg=rad_to_deg(limit),
+            excess_deg=rad_to_deg(excess))
 
     def ik_batch(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Solve N targets at once.
@@ -197,7 +197,7 @@ class ClosedFormIK:
     def _ik_block(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(poses)
         x, y, z = poses[:, 0], poses[:, 1], poses[:, 2]
-        pitch, roll = np.radians(poses[:, 3]), np.radians(poses[:, 4])
+        pitch, roll = deg_to_rad(poses[:, 3]), deg_to_rad(poses[:, 4])
         rho = np.hypot(x, y)
         heading = np.where(rho > 1e-9, np.arctan2(y, x), _HALF_PI)
         l2, l3, l4 = self._l2, self._l3, self._l4

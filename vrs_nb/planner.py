@@ -63,6 +63,7 @@ from .controlpoints import ControlPoint
 from .exceptions import JointLimitError, PathError, Unreachable
 from .kinematics import LIMIT_SLACK
 from .pose import Pose
+from .units import rad_to_deg
 
 # Fraction of the SP 9 joint speed at each speed level 0..9 (the one table to edit).
 SPEED_LEVEL_SCALE = np.array([0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00])
@@ -363,8 +364,8 @@ def _straight_line(robot, qa: np.ndarray, qb: np.ndarray, v_max: np.ndarray, a_m
         n = max(n + 1, math.ceil(n * ratio))
     if not np.allclose(q[-1, :4], qb[:4], atol=1e-6):
         raise PathError("the straight line into this point cannot keep the arm configuration: it ends at "
-                        f"joints {np.round(np.degrees(q[-1]), 1).tolist()} deg instead of the point's "
-                        f"{np.round(np.degrees(qb), 1).tolist()} deg; make it a joint move", point=point)
+                        f"joints {np.round(rad_to_deg(q[-1]), 1).tolist()} deg instead of the point's "
+                        f"{np.round(rad_to_deg(qb), 1).tolist()} deg; make it a joint move", point=point)
     q[0] = qa  # exactly the point (the IK round trip is within 1e-12)
     return q[:-1], qd[:-1], qdd[:-1]
 
@@ -403,7 +404,7 @@ class _Line:
         """(n, 4, 5) configurations and (n, 4) validity of the four IK branches at ``s``."""
         n = len(s)
         p = self.pa + s[:, None] * (self.pb - self.pa)
-        elevation = np.degrees(self.ea + s * (self.eb - self.ea))
+        elevation = rad_to_deg(self.ea + s * (self.eb - self.ea))
         poses = np.zeros((2 * n, 5))
         poses[:n, :3] = poses[n:, :3] = p
         poses[:n, 3] = elevation  # the pose's pitch when facing the point ...
@@ -462,7 +463,7 @@ class _Line:
 
     def _unreachable(self, s: float):
         p = self.pa + s * (self.pb - self.pa)
-        elevation = math.degrees(self.ea + s * (self.eb - self.ea))
+        elevation = rad_to_deg(self.ea + s * (self.eb - self.ea))
         try:
             self.kin.ik(Pose(*p, elevation, 0.0))
             reason = "has no solution on either side of the waist"

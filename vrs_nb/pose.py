@@ -23,6 +23,8 @@ import math
 from dataclasses import dataclass
 from typing import Iterator
 
+from .units import deg_to_rad, rad_to_deg
+
 
 @dataclass(frozen=True, slots=True)
 class Pose:
@@ -76,7 +78,7 @@ def pose_from_transform(rotation, position_mm, heading: float) -> Pose:
     cross = (c0y * cz, -c0x * cz, c0x * cy - c0y * cx)  # c0 x c
     sin_r = -(cross[0] * ax + cross[1] * ay + cross[2] * az)
     cos_r = c0x * cx + c0y * cy
-    return Pose(x, y, z, math.degrees(pitch), math.degrees(math.atan2(sin_r, cos_r)))
+    return Pose(x, y, z, rad_to_deg(pitch), rad_to_deg(math.atan2(sin_r, cos_r)))
 
 
 def transform_from_pose(pose: Pose, heading: float = math.pi / 2):
@@ -85,7 +87,7 @@ def transform_from_pose(pose: Pose, heading: float = math.pi / 2):
     ``heading`` [rad] only matters for a pose on the Z axis.
     """
     ux, uy = _radial_unit(pose.x, pose.y, heading)
-    p, r = math.radians(pose.pitch), math.radians(pose.roll)
+    p, r = deg_to_rad(pose.pitch), deg_to_rad(pose.roll)
     a = (math.cos(p) * ux, math.cos(p) * uy, math.sin(p))
     c0 = (uy, -ux, 0.0)
     n = (-a[0], -a[1], -a[2])

@@ -248,7 +248,7 @@ class _State:
     def closing_yaw(self) -> float:
         """Yaw [deg] of the fingers' closing direction now (hand vertical: waist + roll)."""
         pose = self.robot.fk(self.q)
-        return math.degrees(math.atan2(pose.y, pose.x)) - 90.0 + pose.roll
+        return rad_to_deg(math.atan2(pose.y, pose.x)) - 90.0 + pose.roll
 
     def current_roll(self) -> float:
         return self.robot.fk(self.q).roll
@@ -259,9 +259,9 @@ class _State:
         Any turn by ``period`` (the object's symmetry; 180 deg for the two finger
         pads of a box) is equivalent; candidates outside the roll limits are dropped.
         """
-        base = closing_yaw - (math.degrees(math.atan2(y, x)) - 90.0)
-        now = math.degrees(float(self.q[4]))
-        lo, hi = (math.degrees(v) for v in (self.robot.limits[0][4], self.robot.limits[1][4]))
+        base = closing_yaw - (rad_to_deg(math.atan2(y, x)) - 90.0)
+        now = rad_to_deg(float(self.q[4]))
+        lo, hi = (rad_to_deg(v) for v in (self.robot.limits[0][4], self.robot.limits[1][4]))
         if period < 1e-6:
             return max(lo, min(hi, now))
         k = round((now - base) / period)

@@ -41,6 +41,7 @@ from .pose import Pose, transform_from_pose
 from .routes import BUDGET_S, NoRoute, Route, leg_is_free, plan_route
 from .task import Grasp, PutAt, PutOn
 from .task_compiler import GRIP_DEPTH_MM, HAND_DOWN, OPEN_MARGIN_MM, TaskCompiler, _State
+from .units import deg_to_rad, m_to_mm, rad_to_deg
 from .workcell import WorkcellObject
 
 APPROACH_MM = 40.0  # [mm] pre-grasp / pre-place distance back along the approach (side: plus the object)
@@ -181,7 +182,7 @@ class RoutedState(_State):
         roll_now = self.robot.fk(self.q).roll
         period = self.symmetry(self.workcell[name])
         tool, placed = _tool_for(target.position, pitch, roll_now, in_tool)
-        heading = math.degrees(math.atan2(placed[1, 0], placed[0, 0]))
+        heading = rad_to_deg(math.atan2(placed[1, 0], placed[0, 0]))
         miss = math.remainder(target.rz - heading, period) if period > 1e-6 else 0.0
         if pitch != HAND_DOWN:
             if abs(miss) > HEADING_TOLERANCE_DEG:
@@ -193,7 +194,7 @@ class RoutedState(_State):
             for sign in (1.0, -1.0):
                 roll = roll_now + sign * (miss + k * period)
                 tool, placed = _tool_for(target.position, pitch, roll, in_tool)
-                turned = math.degrees(math.atan2(placed[1, 0], placed[0, 0]))
+                turned = rad_to_deg(math.atan2(placed[1, 0], placed[0, 0]))
                 if period > 1e-6 and abs(math.remainder(turned - target.rz, period)) > HEADING_TOLERANCE_DEG:
                     continue
                 cost = abs(roll - roll_now)
@@ -211,9 +212,9 @@ class RoutedState(_State):
         offset, sign = getattr(self.robot, "roll_offset_deg", 0.0), getattr(self.robot, "roll_sign", 1.0)
         if offset == 0.0 and sign == 1.0:
             return super().roll_for(closing_yaw, x, y, period)
-        base = closing_yaw - (math.degrees(math.atan2(y, x)) - 90.0)
-        now = math.degrees(float(self.q[4]))
-        lo, hi = (math.degrees(v) for v in (self.robot.limits[0][4], self.robot.limits[1][4]))
+        base = closing_yaw - (rad_to_deg(math.atan2(y, x)) - 90.0)
+        now = rad_to_deg(float(self.q[4]))
+        lo, hi = (rad_to_deg(v) for v in (self.robot.limits[0][4], self.robot.limits[1][4]))
         best = None
         for k in range(-4, 5):
             roll = base + k * max(period, 1e-9) if period > 1e-6 else base
@@ -223,7 +224,7 @@ class RoutedState(_State):
                     best = (abs(joint - now), roll)
         if best is None:
             self.fail(f"no roll within the roll joint's limits closes the fingers along {closing_yaw:.1f} deg")
-        return math.degrees(math.remainder(math.radians(best[1]), math.tau))
+        return rad_to_deg(math.remainder(deg_to_rad(best[1]), math.tau))
 
     def _free_roll_for(self, closing_yaw: float, x: float, y: float, period: float) -> float:
         """Pose roll [deg] closing along ``closing_yaw`` over (x, y), nearest the current pose roll, for an
@@ -231,8 +232,8 @@ class RoutedState(_State):
         now = self.robot.fk(self.q).roll
         if period < 1e-6:
             return now
-        base = closing_yaw - (math.degrees(math.atan2(y, x)) - 90.0)
-        rolls = [math.degrees(math.remainder(math.radians(base + k * period), math.tau)) for k in range(-4, 5)]
+        base = closing_yaw - (rad_to_deg(math.atan2(y, x)) - 90.0)
+        rolls = [rad_to_deg(math.remainder(deg_to_rad(base + k * period), math.tau)) for k in range(-4, 5)]
         return min(rolls, key=lambda r: abs(math.remainder(r - now, 360.0)))
 
     def _side_roll(self) -> float:
@@ -340,7 +341,7 @@ class _Mark:
 
 def _mm(placement) -> np.ndarray:
     out = placement.homogeneous.copy()
-    out[:3, 3] *= 1000.0
+    out[:3, 3] = m_to_mm(out[:3, 3])
     return out
 
 
@@ -362,7 +363,7 @@ def _approach_direction(x: float, y: float, pitch_deg: float) -> np.ndarray:
     """Unit approach direction (wrist to fingertips) of a hand at ``pitch_deg`` over (x, y)."""
     rho = math.hypot(x, y)
     ux, uy = (x / rho, y / rho) if rho > 1e-9 else (0.0, 1.0)
-    p = math.radians(pitch_deg)
+    p = deg_to_rad(pitch_deg)
     return np.array([math.cos(p) * ux, math.cos(p) * uy, math.sin(p)])
 
 

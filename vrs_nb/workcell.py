@@ -53,7 +53,7 @@ from .exceptions import FileFormatError, WorkcellError, quoted
 from .fileio import write_bytes_atomic, write_files_atomic
 from .formats.lights import Light
 from .resources import check_not_template, find_workcell
-from .units import mm_to_m, m_to_mm
+from .units import deg_to_rad, mm_to_m, m_to_mm, rad_to_deg
 
 SHAPES = ("box", "cylinder", "mesh")
 DEFAULT_SIZE = (20.0, 40.0, 40.0)  # [mm] the thesis's block: 20 across the grip, 40 long, 40 high
@@ -134,7 +134,7 @@ def check_mesh_file(name: str, mesh_file) -> str:
 
 def quaternion_about_z(rz_deg: float) -> tuple[float, float, float, float]:
     """Quaternion (qx, qy, qz, qw) of a rotation by ``rz_deg`` [deg] about Z."""
-    half = math.radians(rz_deg) / 2.0
+    half = deg_to_rad(rz_deg) / 2.0
     return (0.0, 0.0, math.sin(half), math.cos(half))
 
 
@@ -225,7 +225,7 @@ class WorkcellObject:
     def rz(self) -> float:
         """Rotation about Z [deg]: heading of the object's X axis, in (-180, 180]."""
         r = self.rotation
-        return math.degrees(math.atan2(r[1, 0], r[0, 0]))
+        return rad_to_deg(math.atan2(r[1, 0], r[0, 0]))
 
     def with_rz(self, rz_deg: float) -> "WorkcellObject":
         """A copy turned about the vertical through its centre so that ``rz`` is ``rz_deg`` [deg]."""

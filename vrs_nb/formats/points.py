@@ -41,7 +41,6 @@ follow the rules of ``vrs_nb.formats``.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Iterable
 
@@ -52,6 +51,7 @@ from ..controlpoints import ControlPoint, checked_setting
 from ..exceptions import ControlPointError, FileFormatError, JointLimitError
 from ..fileio import write_text_atomic
 from ..kinematics import JOINTS
+from ..units import rad_to_deg
 
 DEFAULT_TITLE = "PATH POINTS FILE points.pts"
 COLUMNS = ("POINT", "VEL", "ACC", "WAIST", "SHOULDER", "ELBOW", "PITCH", "ROLL", "GRIPPER")
@@ -121,8 +121,8 @@ def read_points(path, robot=None) -> list[ControlPoint]:
         q = np.empty(len(names))
         for j, (column, name) in enumerate(zip(joint_columns, names)):
             q[j] = _within(path, index, column, value(column), lower[j], upper[j],
-                           lambda v, j=j, name=name: JointLimitError(name, math.degrees(v), math.degrees(lower[j]),
-                                                                      math.degrees(upper[j])))
+                           lambda v, j=j, name=name: JointLimitError(name, rad_to_deg(v), rad_to_deg(lower[j]),
+                                                                      rad_to_deg(upper[j])))
         gripper = _within(path, index, "GRIPPER", value("GRIPPER"), grip_lo, grip_hi,
                           lambda v: JointLimitError("gripper", v, grip_lo, grip_hi, unit="mm"))
         straight, stop = False, True

@@ -35,13 +35,13 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ..units import mm_to_m
+from ..units import deg_to_rad, mm_to_m
 from .base import URDFRobot
 from .erd import example_robot_data_share
 from .pose_ik import PoseIK
 
 JOINTS = tuple(f"panda_joint{k}" for k in range(1, 8))
-REST = np.radians([0.0, -45.0, 0.0, -135.0, 0.0, 90.0, 45.0])  # the IK's preferred posture [rad]
+REST = deg_to_rad([0.0, -45.0, 0.0, -135.0, 0.0, 90.0, 45.0])  # the IK's preferred posture [rad]
 TCP_FRAME = "panda_hand_tcp"  # the URDF's point between the finger tips
 TOOL_FRAME = "panda_tool"  # the TCP turned so x is the closing direction (the VRS's pose convention)
 FINGER = "panda_finger_joint1"

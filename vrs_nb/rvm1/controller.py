@@ -414,7 +414,7 @@ class VirtualController:
         radial = math.hypot(pose.x, pose.y)
         if radial < 1e-9:
             raise _Refused(f"position {n} is on the waist axis: the hand's direction is not defined")
-        pitch = math.radians(pose.pitch)
+        pitch = deg_to_rad(pose.pitch)
         reach = distance * math.cos(pitch)
         target = Pose(pose.x + reach * pose.x / radial, pose.y + reach * pose.y / radial,
                       pose.z + distance * math.sin(pitch), pose.pitch, pose.roll)

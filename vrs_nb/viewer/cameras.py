@@ -15,7 +15,7 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from ..exceptions import VRSError
-from ..units import m_to_mm, mm_to_m
+from ..units import deg_to_rad, m_to_mm, mm_to_m
 
 Vector = tuple[float, float, float]
 
@@ -77,7 +77,7 @@ def looking_along(direction: Sequence[float], target: Vector = (100.0, 150.0, 10
     """
     d = np.asarray(direction, dtype=float)
     d = d / np.linalg.norm(d)
-    tilt = np.radians(elevation)
+    tilt = deg_to_rad(elevation)
     back = -d * np.cos(tilt) + np.array([0.0, 0.0, np.sin(tilt)])
     return CameraPose(tuple(np.asarray(target) + distance * back), target, (0.0, 0.0, 1.0), fov)
 
@@ -140,7 +140,7 @@ class Cameras:
         for k, direction in enumerate(DIRECTIONS):
             if not self._user_set[k]:
                 fov = self._viewpoints[k].fov
-                distance = FRAME_MARGIN * radius / np.sin(np.radians(fov) / 2.0)
+                distance = FRAME_MARGIN * radius / np.sin(deg_to_rad(fov) / 2.0)
                 self._viewpoints[k] = looking_along(direction, centre, distance=distance, fov=fov)
 
     def set_from_view(self, number: int, view: _View) -> CameraPose:

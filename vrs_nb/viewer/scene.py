@@ -55,6 +55,7 @@ TABLE_COLOR = (0.62, 0.58, 0.50)
 TABLE_THICKNESS_MM = 4.0
 SELECTION_MARGIN_MM = 3.0
 PROJECTION_RADIUS_MM = 12.0
+PROJECTION_THICKNESS_MM = 1.0
 PATH_COLOR = 0xFFD200
 MARKER_COLOR = 0xFFD200
 MARKER_RADIUS_MM = 9.0
@@ -179,7 +180,7 @@ class VRSScene:
         for geometry in self.robot.visual_model.geometryObjects:
             link = self.robot.model.frames[geometry.parentFrame].name
             self.vis[f"{ROBOT}/visuals/{geometry.name}"].set_pick_name(link)
-        self.vis[PROJECTION].set_object(ZCylinder(0.001, mm_to_m(PROJECTION_RADIUS_MM)),
+        self.vis[PROJECTION].set_object(ZCylinder(mm_to_m(PROJECTION_THICKNESS_MM), mm_to_m(PROJECTION_RADIUS_MM)),
                                         mg.MeshBasicMaterial(color=0xFF6A00, opacity=0.7))
         self.vis[f"{PROJECTION}/line"].set_object(
             polyline([[0, 0, 0], [0, 0, 1]], 0xFF6A00))
