@@ -49,6 +49,12 @@ class Lab:
     def shot(self, name: str) -> None:
         self.page.screenshot(path=str(ARTIFACTS / name))
 
+    def frames(self, n: int = 2) -> None:
+        """Let the page run ``n`` animation frames, however long they take: Lumino lays widgets out in
+        them, and the view polls the gamepad in each."""
+        self.page.evaluate("(n) => new Promise((done) => { const next = (k) => k ? "
+                           "requestAnimationFrame(() => next(k - 1)) : done(); next(n); })", n)
+
 
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
@@ -78,9 +84,8 @@ def test_names_from_the_file_show_as_text_and_run_nothing(lab):
         for payload in PAYLOADS:
             page.locator(".widget-dropdown select:visible").first.select_option(payload)
             wait_for(lab.lab_page, f"app.session.selected == {payload!r}")
-            page.wait_for_timeout(300)
-            # shown as text in the panel's line about the object
-            assert page.get_by_text(payload, exact=False).locator("visible=true").count() >= 1
+            # shown as text in the panel's line about the object (a timeout if it never shows)
+            page.get_by_text(payload, exact=False).locator("visible=true").first.wait_for(timeout=30_000)
     lab.shot("citizen_names.png")
     injected = page.evaluate("""() => [...document.querySelectorAll('img[src="x"], svg[onload]')].length
         + [...document.querySelectorAll('script')].filter((s) => /alert\\(3\\)/.test(s.textContent)).length""")
@@ -168,7 +173,7 @@ def test_a_gamepad_drives_the_cartesian_jog(lab):
         Object.defineProperty(navigator, "getGamepads", { value: () => [window.fakePad], configurable: true });
     }""")
     page.evaluate("() => { window.fakePad.axes = [0.1, 0, 0, 0, 0, 0]; }")  # inside the dead zone
-    page.wait_for_timeout(500)
+    lab.frames(10)  # ten polls of the pad; anything they sent reaches the kernel before the next line
     assert float(lab.py("round(app.session.pose.x, 6)")) == 250.0
     page.evaluate("() => { window.fakePad.axes = [0.8, 0, 0, 0, 0, 0]; }")
     wait_for(lab.lab_page, "app.session.pose.x > 252.0", timeout=60)  # however slowly the kernel answers
@@ -205,11 +210,12 @@ def test_delete_points_is_undone_by_button_and_by_ctrl_z(lab):
 def test_the_layout_fits_with_the_file_browser_open(lab, width, height):
     page = lab.page
     page.set_viewport_size({"width": width, "height": height})
-    page.wait_for_timeout(800)
+    page.wait_for_function("(w) => window.innerWidth === w", arg=width)
+    lab.frames()  # JupyterLab's layout pass after the resize
     assert page.locator(".jp-FileBrowser:visible").count() == 1
     for name in ("path", "movie", "task", "workcell", "camera", "display", "file I/O"):
         lab.tab(name)
-        page.wait_for_timeout(200)
+        lab.frames()  # the tab's page laid out
         outside = page.evaluate("""(width) => {
             const app = document.querySelector(".vrs-app");
             const bad = [];
@@ -292,7 +298,8 @@ def test_the_wheel_zooms_only_a_focused_view_and_reaches_a_close_up(lab):
     page.set_viewport_size({"width": 1600, "height": 1000})
     lab.tab("camera")
     page.locator('button[title="look through camera 1"]').click()
-    page.wait_for_timeout(800)
+    wait_for(lab.lab_page, "max(abs(a - b) for a, b in zip(app.view.camera_pose.position, "
+                           "app.scene.cameras[1].position)) < 1")  # the view reported camera 1
     assert not page.get_by_text("Open Controls").is_visible()  # meshcat's developer panel is hidden
     distance = ("(lambda p: round(sum((a - b) ** 2 for a, b in zip(p.position, p.target)) ** 0.5, 1))"
                 "(app.view.camera_pose)")

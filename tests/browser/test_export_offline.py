@@ -9,8 +9,6 @@ Screenshot: test-artifacts/export.png.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from PIL import Image
 
@@ -22,7 +20,9 @@ from vrs_nb.resources import workcell_dir
 from vrs_nb.viewer.scene import VRSScene
 from vrs_nb.workcell import Workcell
 
-READY = "() => { const el = document.querySelector('.vrs-view'); return !!(el && el.vrs && el.vrs.ready && el.vrs.stats.renders > 0); }"
+# Ready, and the scene it was given drawn: applying commands marks the view dirty, drawing clears the mark.
+READY = ("() => { const el = document.querySelector('.vrs-view'); "
+         "return !!(el && el.vrs && el.vrs.ready && el.vrs.stats.renders > 0 && !el.vrs.viewer.needs_render); }")
 
 
 def test_export_opens_offline_and_plays(tmp_path, artifacts):
@@ -46,7 +46,6 @@ def test_export_opens_offline_and_plays(tmp_path, artifacts):
             page.on("pageerror", lambda e: errors.append(str(e)))
             page.goto(page_file.as_uri())
             page.wait_for_function(READY, timeout=60_000)
-            time.sleep(0.5)
             view = page.locator(".vrs-view")
             view.screenshot(path=str(artifacts / "export.png"))
             shown = np.asarray(Image.open(artifacts / "export.png").convert("RGB"), dtype=int)

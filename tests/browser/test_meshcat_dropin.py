@@ -83,6 +83,9 @@ NODE = f"""(path) => {{ let node = {VIEW}.viewer.scene_tree;
 WATCH = f"""() => {{ const model = {VIEW}.model; window.seen = [];
   model.on('change:frame', () => window.seen.push([model.get('frame'), model.get('speed')])); }}"""
 SPEED_ZERO = f"() => {VIEW}.model.get('speed') === 0"
+# Resolves after ``n`` animation frames (the movie clock's ticks), however long they take.
+FRAMES = """(n) => new Promise((done) => { const next = (k) => k ? requestAnimationFrame(() => next(k - 1)) : done();
+  next(n); })"""
 
 
 def _notebook(path) -> None:
@@ -151,8 +154,11 @@ def test_meshcat_code_in_jupyterlab(tmp_path, artifacts):
         assert int(lp.execute("print(vis.scene.widgets[0].frame)").strip()) == 40
 
         # --- play=False holds still; the VCR panel still plays it
+        lp.page.evaluate(f"() => {{ window.actionsBefore = {VIEW}.actions; }}")
         lp.run_cell(STILL_CELL)
-        time.sleep(1.0)
+        # the new animation applied (its speed and frame arrive before it), then ten ticks of the movie clock
+        lp.page.wait_for_function(f"() => {VIEW}.actions !== window.actionsBefore", timeout=30_000)
+        lp.page.evaluate(FRAMES, 10)
         still = lp.page.evaluate(f"() => [{VIEW}.model.get('speed'), {VIEW}.model.get('frame')]")
         assert still == [0, 40], still
         lp.page.locator(".vrs-vcr button[title='play']").first.click()

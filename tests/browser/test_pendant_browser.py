@@ -36,7 +36,7 @@ def test_pendant_keys_move_the_arm_in_the_view(tmp_path, artifacts):
         wait_for(lab_page, "app.pendant_panel.pendant.on")
         page.locator('button[title="teaching box key NST"]').click()
         wait_for(lab_page, "app.session.q == (0.0, 0.0, 0.0, 0.0, 0.0)")
-        page.wait_for_timeout(1500)
+        lab_page.wait_until_view_has_the_scene()  # the arm as it stands, however slowly it arrives
         before = canvas.screenshot()
         page.screenshot(path=str(artifacts / "pendant_before.png"))
         for _ in range(6):

@@ -36,7 +36,7 @@ def test_app_on_the_so101(tmp_path, artifacts):
         for joint in ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"):
             page.locator("button", has_text=joint).first.wait_for(timeout=30_000)
         assert page.locator(".lm-TabBar-tabLabel", has_text="pendant").count() == 0
-        page.wait_for_timeout(2000)
+        lab_page.wait_until_view_has_the_scene()  # the arm as it stands, however slowly it arrives
         before = canvas.screenshot()
         page.screenshot(path=str(artifacts / "so101_before.png"))
         start = float(lab_page.execute("print(app.session.q[0])"))

@@ -38,14 +38,14 @@ def test_vrs_app_in_jupyterlab(tmp_path):
         for _ in range(3):
             rotate.click()
         wait_for(lab_page, "abs(__import__('math').degrees(app.session.q[0]) - 3.0) < 1e-9")
-        page.wait_for_timeout(1500)  # let the view draw the turned robot
+        lab_page.wait_until_view_has_the_scene()  # the turned robot, however slowly it arrives
         page.screenshot(path=str(ARTIFACTS / "ui_app.png"))
 
         tab = lambda name: page.locator(".lm-TabBar-tab", has_text=name).first.click()  # noqa: E731
         tab("task")
         page.locator('button[title="compute the path of the program"]').click()
         wait_for(lab_page, "app.session.run is not None and app.view.movie_frames > 0", timeout=60)
-        page.wait_for_timeout(500)
+        lab_page.wait_until_view_has_the_scene()
         page.screenshot(path=str(ARTIFACTS / "ui_task.png"))
         tab("movie")
         forward = page.locator('.widget-button[title="one frame forward"]')
@@ -57,7 +57,7 @@ def test_vrs_app_in_jupyterlab(tmp_path):
         wait_for(lab_page, "app.session.selected == 'block1'")
         page.locator('button[title="red plus 1"]:visible').first.click()
         wait_for(lab_page, "round(app.session.workcell['block1'].color[0] * 15) == 13")
-        page.wait_for_timeout(1000)
+        lab_page.wait_until_view_has_the_scene()
         page.screenshot(path=str(ARTIFACTS / "ui_workcell.png"))
         tab("task")  # block 1 is the active object: a see-through copy shows where PUT…AT puts it
         x = page.locator(".widget-text:visible", has_text="X").locator("input").first
@@ -68,7 +68,7 @@ def test_vrs_app_in_jupyterlab(tmp_path):
         page.locator('button[title="show the computed path of the gripper"]').click()
         page.locator('button[title="show the numbered control points"]').click()
         wait_for(lab_page, "app.path_panel.path_display.value and app.path_panel.point_display.value")
-        page.wait_for_timeout(1000)
+        lab_page.wait_until_view_has_the_scene()
         page.screenshot(path=str(ARTIFACTS / "ui_path.png"))
         for name, shot in (("camera", "ui_camera.png"), ("display", "ui_display.png"), ("file I/O", "ui_files.png")):
             tab(name)

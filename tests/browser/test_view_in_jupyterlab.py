@@ -5,11 +5,13 @@ test): a notebook shows the blocks workcell through camera 1; the camera pose
 comes back to Python, and after a mouse drag SET CAMERA 2 stores the new one;
 the canvas shows the robot where it stands (pixels there change when the
 robot is hidden); clicks on a block and on the upper arm come back to Python
-as their names; the pyramid movie's frames change while it plays, Python
-follows the frame, and a second view through the gripper camera moves with
-the hand; no console error; and nothing listens but Jupyter's own server port
-and its kernel's ports.
-Screenshots: test-artifacts/view-*.png.
+as their names; the pyramid movie's last 90 frames play in the browser to the
+end, where the movie stops itself, the picture changes, Python follows the
+frame, and a second view through the gripper camera moves with the hand; no
+console error; and nothing listens but Jupyter's own server port and its
+kernel's ports. Every wait is on a condition (what the view shows and has
+drawn, what Python hears), never a fixed time, so a busy machine only makes it
+slower. Screenshots: test-artifacts/view-*.png.
 
 The kernel runs in JupyterLab's own process tree; its listening sockets are
 read from /proc.
@@ -24,7 +26,7 @@ import nbformat
 import numpy as np
 from PIL import Image
 
-from harness import chromium_page, command_line, jupyter_lab, listening_sockets, process_tree
+from harness import chromium_page, command_line, jupyter_lab, listening_sockets, process_tree, wait_for
 
 CELLS = [
     """from vrs_nb import RVM1
@@ -50,7 +52,11 @@ HIDE, SHOW, MOVIE, GRIPPER = 2, 3, 4, 5
 
 VIEW_READY = """(n) => { const els = document.querySelectorAll('.vrs-view');
                          return els.length === n && [...els].every((el) => el.vrs && el.vrs.ready && el.vrs.stats.renders > 0); }"""
-RENDERS = "() => document.querySelector('.vrs-view').vrs.stats.renders"
+# Every view (``v``) holds STATE and has drawn it: applying a change marks a view dirty, drawing it
+# clears the mark.
+DRAWN = """() => [...document.querySelectorAll('.vrs-view')].every((el) => { const v = el.vrs;
+  return !!v && v.ready && v.stats.renders > 0 && !v.viewer.needs_render && (STATE); })"""
+ROBOT_VISIBLE = "v.viewer.scene_tree.find(['meshcat', 'robot']).object.visible"
 # Page coordinates of scene nodes' origins (meshcat paths), projected by the view's camera.
 PROJECT = """(paths) => { const view = document.querySelector('.vrs-view').vrs;
   const canvas = view.viewer.renderer.domElement.getBoundingClientRect();
@@ -71,11 +77,9 @@ def _notebook(path) -> None:
     nbformat.write(nb, path)
 
 
-def _wait_for_render(lp, after: int, timeout: float = 60.0) -> None:
-    """Wait until the view has drawn again since render count ``after`` (and a little more)."""
-    lp.page.wait_for_function(f"() => document.querySelector('.vrs-view').vrs.stats.renders > {after}",
-                              timeout=timeout * 1000)
-    time.sleep(0.5)
+def _drawn(lp, state: str = "true", timeout: float = 60.0) -> None:
+    """Wait until every view shows ``state`` (a JS condition on the view ``v``) and has drawn it."""
+    lp.page.wait_for_function(DRAWN.replace("STATE", state), timeout=timeout * 1000)
 
 
 def _shot(lp, path) -> np.ndarray:
@@ -110,7 +114,8 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
         lp.run_cell(0)
         lp.run_cell(1)
         lp.page.wait_for_function(VIEW_READY, arg=1, timeout=120_000)
-        time.sleep(1.0)
+        wait_for(lp, "view.camera_pose is not None")
+        _drawn(lp)
 
         # --- the camera pose comes back to Python; SET CAMERA 2 stores it
         initial = json.loads(lp.execute(
@@ -126,27 +131,25 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
         assert np.linalg.norm(np.subtract(turned[0], initial[0])) > 50, "dragging did not turn the reported camera"
         assert np.allclose(turned[1], (100.0, 150.0, 100.0), atol=1.0), "orbiting moved the target"
         assert np.allclose(turned[2], turned[0]), "SET CAMERA 2 did not store the current view"
-        renders = lp.page.evaluate(RENDERS)
         lp.execute("scene.cameras.show(1, view)")
-        _wait_for_render(lp, renders)
+        wait_for(lp, "max(abs(a - b) for a, b in zip(view.camera_pose.position, scene.cameras[1].position)) < 1")
+        _drawn(lp, ROBOT_VISIBLE)
 
         # --- the robot is drawn where it stands
         with_robot = _shot(lp, artifacts / "view-robot.png")
         robot_nodes = [f"/meshcat/robot/visuals/{name}" for name in
                        ("base_0", "body_0", "upper_arm_1", "forearm_1", "wrist_0", "hand_0")]
         robot_px = _element_pixels(lp, lp.page.evaluate(PROJECT, robot_nodes))
-        renders = lp.page.evaluate(RENDERS)
         lp.run_cell(HIDE)
-        _wait_for_render(lp, renders)
+        _drawn(lp, f"!{ROBOT_VISIBLE}")
         without_robot = _shot(lp, artifacts / "view-robot-hidden.png")
         xs, ys = zip(*robot_px)
         x0, x1, y0, y1 = max(min(xs) - 15, 0), max(xs) + 15, max(min(ys) - 15, 0), max(ys) + 15
         changed = np.abs(with_robot - without_robot).max(axis=2) > 30
         assert changed[y0:y1, x0:x1].sum() > 500, "hiding the robot changed hardly any pixel where it stands"
         assert not changed[:40, :40].any(), "pixels far from the robot changed too"
-        renders = lp.page.evaluate(RENDERS)
         lp.run_cell(SHOW)
-        _wait_for_render(lp, renders)
+        _drawn(lp, ROBOT_VISIBLE)
 
         # --- clicks come back to Python as names
         for path, name in (("/meshcat/workcell/block4", "block4"), ("/meshcat/robot/visuals/upper_arm_1", "upper_arm")):
@@ -165,22 +168,25 @@ def test_view_in_jupyterlab(tmp_path, artifacts):
         lp.page.wait_for_function(VIEW_READY, arg=2, timeout=120_000)
         lp.page.wait_for_function("() => [...document.querySelectorAll('.vrs-view')].every((e) => e.vrs.actions.length)",
                                   timeout=60_000)
-        renders = lp.page.evaluate(RENDERS)
-        lp.execute("movie.seek(120)")
-        _wait_for_render(lp, renders)
+        # the last 3 s: the hand goes from over the pyramid to the home pose; the movie stops by itself
+        end = int(_python(lp, "movie.frames - 1"))
+        start = end - 90
+        lp.execute(f"movie.seek({start})")
+        _drawn(lp, f"v.shownFrame === {start}")
         first = _shot(lp, artifacts / "view-movie-1.png")
         gripper_locator = lp.page.locator(".vrs-view").nth(1)
         gripper_locator.screenshot(path=str(artifacts / "view-gripper-1.png"), timeout=90_000)
         frames = [int(_python(lp, "movie.frame"))]
         lp.execute("movie.play()")
-        time.sleep(3.0)
+        wait_for(lp, f"movie.frame > {start}")  # Python hears the frames as the browser plays them
+        frames.append(int(_python(lp, "movie.frame")))
+        _drawn(lp, f"v.model.get('speed') === 0 && v.shownFrame === {end}", timeout=120)
+        wait_for(lp, f"movie.frame == {end} and view.speed == 0 and gripper.speed == 0")
+        frames.append(int(_python(lp, "movie.frame")))
         second = _shot(lp, artifacts / "view-movie-2.png")
         gripper_locator.screenshot(path=str(artifacts / "view-gripper-2.png"), timeout=90_000)
-        time.sleep(1.0)
-        frames += [int(_python(lp, "movie.frame")), int(_python(lp, "movie.frame"))]
         shown = lp.page.evaluate("() => document.querySelector('.vrs-view').vrs.stats.played.size")
-        lp.execute("movie.stop()")
-        assert frames[0] == 120 and frames[0] < frames[1] <= frames[2], f"frames seen by Python: {frames}"
+        assert frames[0] == start < frames[1] <= frames[2] == end, f"frames seen by Python: {frames}"
         assert shown >= 2, f"only {shown} distinct movie frames were drawn while playing"
         assert (np.abs(first - second).max(axis=2) > 30).sum() > 300, "the picture did not change while playing"
         gripper_views = [np.asarray(Image.open(artifacts / f"view-gripper-{i}.png").convert("RGB"), dtype=int)

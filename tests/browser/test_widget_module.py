@@ -40,6 +40,9 @@ window.requestAnimationFrame = (callback) => request((t) => {
 });"""
 LOG_FRAMES = """() => { window.clockLog = [];
   standIn.on('change:frame', () => { if (tickTime !== null) clockLog.push([tickTime, standIn.get('frame'), standIn.get('speed')]); }); }"""
+# Resolves after ``n`` animation frames (the ticks the movie clock advances in), however long they take.
+FRAMES = """(n) => new Promise((done) => { const next = (k) => k ? requestAnimationFrame(() => next(k - 1)) : done();
+  next(n); })"""
 # The frames the clock reached during ``ms`` of its own time (or until the movie stopped).
 CLOCK = """(ms) => new Promise((resolve) => { clockLog = []; const giveUp = performance.now() + 60000;
   const check = () => { const log = clockLog, span = log.length > 1 ? log[log.length - 1][0] - log[0][0] : 0;
@@ -109,7 +112,7 @@ def test_one_clock_per_model_and_the_vcr_buttons(page_file):
             _click(page, "stop")
             stopped = frame()
             page.evaluate("() => { clockLog = []; }")
-            page.wait_for_timeout(500)
+            page.evaluate(FRAMES, 10)  # ten ticks of the clock's own loop: a running clock moves in them
             assert page.evaluate("() => clockLog") == [] and frame() == stopped
             _click(page, "one frame forward")
             assert frame() == stopped + 1
