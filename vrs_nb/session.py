@@ -172,13 +172,15 @@ class Session(traitlets.HasTraits):
         """Put the arm at joints ``q`` [rad] (and the fingers at ``gripper`` [mm]), checked as a jog is.
 
         Raises (the arm stays where it is):
-            ControlPointError: ``q`` is not five finite numbers.
+            ControlPointError: ``q`` is not one finite number per joint of the robot.
             JointLimitError: a joint or the gripper outside its range.
             CollisionError: the target collides (with intersection detection on).
         """
         target = np.asarray(q, dtype=float)
-        if target.shape != (5,) or not np.all(np.isfinite(target)):
-            raise ControlPointError("q", q, "needs 5 finite joint values [rad] (waist .. roll)")
+        joints = self.robot.joint_names
+        if target.shape != (len(joints),) or not np.all(np.isfinite(target)):
+            raise ControlPointError("q", q, f"needs {len(joints)} finite joint values [rad] "
+                                            f"({joints[0]} .. {joints[-1]})")
         opening = self.jogger.gripper if gripper is None else float(gripper)
         self.robot.check_limits(target)
         self.robot.check_gripper(opening)

@@ -5,6 +5,8 @@ settings directories, no news or update checks) on a free local port and
 stops it, with its kernels, afterwards. ``LabPage`` opens a notebook in
 Chromium (Debian's /usr/bin/chromium through Python playwright), runs its
 cells, executes code in its kernel and records console errors.
+``open_app(tmp_path, "blocks")`` does all of it for the VRS app on a bundled
+workcell (``LabPage.open_app`` opens the next one in the same page).
 
 Also: which sockets are listening, and which processes own them, read from
 /proc (no extra dependency).
@@ -15,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import secrets
+import shutil
 import signal
 import socket
 import subprocess
@@ -26,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterator
 
+REPO = Path(__file__).resolve().parents[2]
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--no-first-run",
@@ -203,6 +207,7 @@ class LabPage:
     page: object
     console_errors: list[str] = field(default_factory=list)
     requests: list[str] = field(default_factory=list)
+    canvas: object = None  # the 3D view's canvas of the app open_app opened last
 
     def open(self, notebook: str, timeout: float = 90.0, notebook7: bool = False) -> None:
         path = "notebooks" if notebook7 else "lab/tree"
@@ -259,6 +264,30 @@ class LabPage:
         self.execute(f"{app}.scene.vis.scene.flush(); {app}.view._send_commands('commands', [])")
         self.page.wait_for_function(f"() => {last} !== {json.dumps(before)}", timeout=timeout * 1000)
 
+    def open_app(self, workcell: str, code: str | None = None, timeout: float = 240.0):
+        """The VRS app on ``workcells/<workcell>``, in this page: the folder copied into the lab root and
+        a one-cell notebook ``app.ipynb`` (``code``, default ``app = VRS.open(<workcell>)``; ``app``)
+        opened and run; returns (and keeps as ``canvas``) the 3D view's canvas once it is there.
+
+        With the notebook already open, the next app replaces it: the outputs are cleared, the cell
+        gets the new code and runs in the same kernel (no second kernel start-up).
+        """
+        if not (self.lab.root / workcell).exists():
+            shutil.copytree(REPO / "workcells" / workcell, self.lab.root / workcell)
+        code = code or f"from vrs_nb.ui import VRS\napp = VRS.open({workcell!r})\napp"
+        if self.canvas is None:
+            (self.lab.root / "app.ipynb").write_text(notebook(code))
+            self.open("app.ipynb")
+        else:
+            self.page.evaluate(
+                """async (code) => { const app = window.jupyterapp, panel = app.shell.currentWidget;
+                     await app.commands.execute('notebook:clear-all-cell-outputs');
+                     panel.content.model.cells.get(0).sharedModel.setSource(code); }""", code)
+        self.run_cell(0, timeout=timeout)
+        self.canvas = self.page.locator(".vrs-view canvas").first
+        self.canvas.wait_for(timeout=timeout * 1000)
+        return self.canvas
+
     def kernel_pid(self) -> int:
         return int(self.execute("import os; print(os.getpid())").strip())
 
@@ -279,6 +308,18 @@ def chromium_page(lab: Lab, width: int = 1280, height: int = 900) -> Iterator[La
             yield lab_page
         finally:
             browser.close()
+
+
+@contextmanager
+def open_app(tmp_path: Path, workcell: str, code: str | None = None, *, width: int = 1400, height: int = 1000,
+             timeout: float = 240.0) -> Iterator[LabPage]:
+    """JupyterLab on ``tmp_path / "lab"`` and a Chromium page showing the VRS app on a bundled workcell
+    (``LabPage.open_app``: its canvas is ``.canvas``); both stopped on exit."""
+    root = tmp_path / "lab"
+    root.mkdir(exist_ok=True)
+    with jupyter_lab(root) as lab, chromium_page(lab, width=width, height=height) as lab_page:
+        lab_page.open_app(workcell, code, timeout=timeout)
+        yield lab_page
 
 
 def notebook(*cells: str) -> str:

@@ -4,34 +4,22 @@ and pendant_after.png, for a person to look at."""
 
 from __future__ import annotations
 
-import shutil
 from io import BytesIO
-from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
-from harness import CHROMIUM, chromium_page, jupyter_lab, notebook, wait_for
-
-REPO = Path(__file__).resolve().parents[2]
+from harness import CHROMIUM, open_app, wait_for
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium at /usr/bin/chromium")]
 
 
 def test_pendant_keys_move_the_arm_in_the_view(tmp_path, artifacts):
-    root = tmp_path / "lab"
-    root.mkdir()
-    shutil.copytree(REPO / "workcells" / "blocks", root / "blocks")
-    (root / "pendant.ipynb").write_text(notebook(
-        "from vrs_nb.ui import VRS\napp = VRS.open('blocks')\napp.show('pendant')\napp"))
-    with jupyter_lab(root) as lab, chromium_page(lab, width=1400, height=1000) as lab_page:
-        page = lab_page.page
-        lab_page.open("pendant.ipynb")
-        lab_page.run_cell(0, timeout=120)
-        canvas = page.locator(".vrs-view canvas").first
-        canvas.wait_for(timeout=60_000)
+    code = "from vrs_nb.ui import VRS\napp = VRS.open('blocks')\napp.show('pendant')\napp"
+    with open_app(tmp_path, "blocks", code, timeout=120) as lab_page:
+        page, canvas = lab_page.page, lab_page.canvas
         page.locator("button", has_text="OFF").first.click()  # the ON/OFF switch
         wait_for(lab_page, "app.pendant_panel.pendant.on")
         page.locator('button[title="teaching box key NST"]').click()

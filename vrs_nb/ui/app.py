@@ -22,6 +22,7 @@ from pathlib import Path
 import ipywidgets as widgets
 import numpy as np
 
+from ..robot import RVM1
 from ..session import Session
 from ..task import PutAt
 from ..units import rad_to_deg
@@ -120,9 +121,11 @@ class VRS:
             self.load_movie()
 
     def task_area(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """Lower and upper corner [mm] of what cameras 1-3 frame: the robot, every object and
-        every PUT…AT target of the program (where the task builds)."""
-        lo, hi = np.array(ROBOT_BOX[0], dtype=float), np.array(ROBOT_BOX[1], dtype=float)
+        """Lower and upper corner [mm] of what cameras 1-3 frame: the robot (the RV-M1's base and
+        upright arm; another arm as drawn at the start), every object and every PUT…AT target of the
+        program (where the task builds)."""
+        box = ROBOT_BOX if isinstance(self.session.robot, RVM1) else self.scene.robot_bounds()
+        lo, hi = np.array(box[0], dtype=float), np.array(box[1], dtype=float)
         for obj in self.session.workcell:
             a, b = obj.bounds()
             lo, hi = np.minimum(lo, a), np.maximum(hi, b)

@@ -53,9 +53,10 @@ class PathPanel:
 
         joints = tuple(session.robot.joint_names)  # the robot's own joints (another arm: vrs_nb.robots)
         self._link_joints = LINK_JOINTS if joints == JOINTS else _link_joints(session.robot)
+        # another arm's buttons are wide enough for its whole joint names (8 px a character)
         self.joint = widgets.ToggleButtons(options=joints, value=joints[0], tooltips=[
             JOINT_TIPS.get(name, name.replace("_", " ")) for name in joints],
-            style={"button_width": "78px" if joints == JOINTS else "112px"})
+            style={"button_width": "78px" if joints == JOINTS else f"{max(112, 8 * max(map(len, joints)))}px"})
         self.jog_buttons: list = []  # (button, jog(steps)): held down, the button jogs on (jog_input)
         held = self.jog_buttons
         rotate = stepper(act, "rotate", 1.0, 0.01, "\u00b0",

@@ -135,7 +135,7 @@ class Movie:
         self.scene = scene
         self.trajectory = trajectory
         self.simulation = simulation
-        q = np.asarray(trajectory.q, dtype=float).reshape(-1, 5)
+        q = np.asarray(trajectory.q, dtype=float).reshape(-1, len(scene.robot.joint_names))
         gripper = np.asarray(simulation.gripper if simulation is not None else trajectory.gripper, dtype=float)
         self.frames, self.fps = len(q), float(trajectory.fps)
         self._frame = 0

@@ -16,7 +16,7 @@ unchanged.
 State objects are duck-typed: a workcell has ``objects`` (``name``, ``shape``
 'box' | 'cylinder' | 'mesh', ``size`` mm, ``position`` mm, ``quaternion``
 (qx, qy, qz, qw), ``color`` 0..1), ``table``, ``lights``, ``background``,
-``ambient``; a trajectory has ``fps``, ``q`` (N, 5) rad, ``gripper`` (N,) mm
+``ambient``; a trajectory has ``fps``, ``q`` (N, joints) rad, ``gripper`` (N,) mm
 and ``pose`` (N, 5) mm/deg; a control point has ``q`` and ``gripper``.
 Lengths are [mm] and angles [rad] at this API, metres inside meshcat.
 """
@@ -29,10 +29,11 @@ from typing import Iterable
 import coal
 import meshcat.geometry as mg
 import numpy as np
+import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
 from ..robot import RVM1
-from ..units import mm_to_m
+from ..units import m_to_mm, mm_to_m
 from .cameras import Cameras
 from .shapes import DirectionalLight, Label, ZCylinder, box_outline, color_int, polyline
 from .visualizer import Visualizer
@@ -149,7 +150,7 @@ class VRSScene:
         self.q = self.robot.home.copy()
         self.gripper = 0.0
         self._objects: dict[str, object] = {}
-        self._pin = MeshcatVisualizer(self.robot.model, self.robot.collision_model, self.robot.visual_model)
+        self._pin = MeshcatVisualizer(self.robot.model, None, self.robot.visual_model)  # the visuals only: collision meshes are never drawn
         with self.vis.batch():
             self._draw_stage()
             self._draw_robot_model()
@@ -190,9 +191,23 @@ class VRSScene:
         """The robot links a click can pick (base, body, upper_arm, ..., fingers)."""
         return sorted({self.robot.model.frames[g.parentFrame].name for g in self.robot.visual_model.geometryObjects})
 
+    def robot_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper corner [mm] of the robot's visual geometry as drawn now."""
+        robot = self.robot
+        model, visual = robot.model, robot.visual_model
+        data, geometry_data = model.createData(), visual.createData()
+        pin.updateGeometryPlacements(model, data, visual, geometry_data, robot.configuration(self.q, self.gripper))
+        corners = []
+        for g, placement in zip(visual.geometryObjects, geometry_data.oMg):
+            lo, hi = local_bounds(g.geometry)
+            box = np.array(np.meshgrid(*zip(lo, hi))).reshape(3, -1).T  # its 8 corners [m]
+            corners.append(box @ placement.rotation.T + placement.translation)
+        corners = np.concatenate(corners)
+        return m_to_mm(corners.min(axis=0)), m_to_mm(corners.max(axis=0))
+
     def set_robot(self, q, gripper_mm: float = 0.0) -> None:
         """Draw the arm at joints ``q`` [rad] with the fingers ``gripper_mm`` [mm] apart."""
-        self.q = np.array(q, dtype=float)[:5]
+        self.q = np.array(q, dtype=float)
         self.gripper = float(gripper_mm)
         with self.vis.batch():
             self._pin.display(self.robot.configuration(self.q, self.gripper))

@@ -1,0 +1,92 @@
+"""The VRS app on the arms other than the RV-M1, in JupyterLab in headless Chromium (issue 12):
+one lab and one page open the app on each bundled workcell of ``ARMS`` in turn. For each, the
+workcell's robot.txt picks the arm, the path panel's joint buttons are that arm's joints (names
+from its URDF, written out here), there is no teaching-box tab (the teaching box is the RV-M1's
+controller), clicking a joint button and then "rotate +1°" turns that joint and only it, and the arm
+turns in the picture; no console errors.
+Screenshots: test-artifacts/<robot>_before.png and <robot>_after.png, for a person to look at.
+
+Adding an arm is one entry in ``ARMS``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from harness import CHROMIUM, open_app, wait_for
+
+pytestmark = [pytest.mark.browser,
+              pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium at /usr/bin/chromium")]
+
+
+@dataclass(frozen=True)
+class Arm:
+    workcell: str  # the bundled workcell (its robot.txt names the robot)
+    robot: str
+    joints: tuple[str, ...]  # the arm joints, in chain order, as its URDF names them
+    turn: str  # the joint whose button the test clicks
+    degrees: float = 25.0  # how far one click turns it (the steps box)
+
+
+ARMS = [
+    Arm("panda_blocks", "panda", tuple(f"panda_joint{k}" for k in range(1, 8)), "panda_joint2"),
+    Arm("ur5_blocks", "ur5", ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
+                              "wrist_2_joint", "wrist_3_joint"), "shoulder_lift_joint"),
+    Arm("so101_blocks", "so101", ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"),
+        "shoulder_pan"),
+]
+
+# the labels of every ToggleButtons group on the page, group by group
+TOGGLE_GROUPS = """() => Array.from(document.querySelectorAll('.widget-toggle-buttons')).map(
+    g => Array.from(g.querySelectorAll('button')).map(b => b.textContent.trim()))"""
+
+
+def joints(lab_page) -> np.ndarray:
+    """The session's joint angles [rad], read in the kernel."""
+    return np.array(json.loads(lab_page.execute("import json; print(json.dumps([float(v) for v in app.session.q]))")))
+
+
+def view_picture(lab_page, path) -> np.ndarray:
+    """The page's screenshot saved at ``path``; returns its 3D view, in grey levels."""
+    lab_page.page.screenshot(path=str(path))
+    box = lab_page.canvas.bounding_box()
+    view = Image.open(path).convert("L").crop((box["x"], box["y"], box["x"] + box["width"], box["y"] + box["height"]))
+    return np.asarray(view, dtype=int)
+
+
+def test_app_on_each_other_arm(tmp_path, artifacts):
+    with open_app(tmp_path, ARMS[0].workcell, width=1700, height=1000) as lab_page:
+        page = lab_page.page
+        for n, arm in enumerate(ARMS):
+            if n:
+                lab_page.open_app(arm.workcell)
+            assert lab_page.execute("print(app.session.robot.name)").strip() == arm.robot
+            page.locator("button", has_text=arm.joints[-1]).first.wait_for(timeout=30_000)
+            groups = page.evaluate(TOGGLE_GROUPS)
+            assert list(arm.joints) in groups, (arm.robot, groups)  # the joint picker: exactly its joints
+            assert page.locator(".lm-TabBar-tabLabel", has_text="pendant").count() == 0, arm.robot
+            lab_page.wait_until_view_has_the_scene()
+            before = view_picture(lab_page, artifacts / f"{arm.robot}_before.png")
+
+            start = joints(lab_page)
+            k = arm.joints.index(arm.turn)
+            page.locator("button.widget-toggle-button", has_text=arm.turn).first.click()
+            wait_for(lab_page, f"app.path_panel.joint.value == {arm.turn!r}")
+            lab_page.execute(f"app.path_panel.steps.value = {arm.degrees:g}")  # one click turns it this far
+            page.locator('button[title="rotate +1\u00b0"]').first.click()
+            wait_for(lab_page, f"abs(app.session.q[{k}] - {float(start[k])!r} - {math.radians(arm.degrees)!r}) < 1e-9")
+            moved = joints(lab_page)
+            assert np.delete(moved, k) == pytest.approx(np.delete(start, k), abs=1e-12), arm.robot  # only it
+            lab_page.wait_until_view_has_the_scene()  # the turned arm, however slowly it arrives
+            after = view_picture(lab_page, artifacts / f"{arm.robot}_after.png")
+
+            errors = [e for e in lab_page.console_errors if "favicon" not in e]
+            assert not errors, (arm.robot, errors)
+            changed = np.mean(np.abs(before - after) > 30)
+            assert changed > 0.002, f"{arm.robot}: only {changed:.2%} of the view changed"  # it turned in the picture
