@@ -12,7 +12,6 @@ Adding an arm is one entry in ``ARMS``.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +19,7 @@ import pytest
 from PIL import Image
 
 from harness import CHROMIUM, open_app, wait_for
+from vrs_nb.units import deg_to_rad
 
 pytestmark = [pytest.mark.browser,
               pytest.mark.skipif(not CHROMIUM.exists(), reason="needs Debian's chromium at /usr/bin/chromium")]
@@ -80,7 +80,7 @@ def test_app_on_each_other_arm(tmp_path, artifacts):
             wait_for(lab_page, f"app.path_panel.joint.value == {arm.turn!r}")
             lab_page.execute(f"app.path_panel.steps.value = {arm.degrees:g}")  # one click turns it this far
             page.locator('button[title="rotate +1\u00b0"]').first.click()
-            wait_for(lab_page, f"abs(app.session.q[{k}] - {float(start[k])!r} - {math.radians(arm.degrees)!r}) < 1e-9")
+            wait_for(lab_page, f"abs(app.session.q[{k}] - {float(start[k])!r} - {deg_to_rad(arm.degrees)!r}) < 1e-9")
             moved = joints(lab_page)
             assert np.delete(moved, k) == pytest.approx(np.delete(start, k), abs=1e-12), arm.robot  # only it
             lab_page.wait_until_view_has_the_scene()  # the turned arm, however slowly it arrives
