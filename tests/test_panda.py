@@ -1,7 +1,10 @@
-"""The 7-axis Panda as a task-level arm: its IK's stated preference, a PUT…ON proven by the sweep,
-points.pts with one column per joint, no device output."""
+"""The 7-axis Panda as a task-level arm: its IK's stated preference, PUT…ON, PUT…AT and GRASP proven
+by the sweep (positions from the workcell and task files), points.pts with one column per joint, no
+device output."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pinocchio as pin
@@ -16,9 +19,10 @@ from vrs_nb.pose import Pose
 from vrs_nb.resources import workcell_dir
 from vrs_nb.robot import RVM1
 from vrs_nb.robots import load_robot
-from vrs_nb.robots.panda import REST
+from vrs_nb.robots.panda import OPEN_MM, REST
 from vrs_nb.session import Session
 from vrs_nb.simulation import simulate
+from vrs_nb.units import rad_to_deg
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +76,63 @@ def test_put_on_builds_the_stack_on_the_panda_with_no_collision(panda):
     b1 = raised["block1"]
     raised.set_pose("block1", b1.position + np.array([0.0, 0.0, 30.0]), b1.quaternion)
     assert not simulate(panda, raised, run.trajectory).ok
+
+
+def _gripped(run, side_mm: float) -> list[float]:
+    """The finger openings [mm] of the run's points where they close on an object (not fully open or
+    shut), each checked to stop on the object's ``side_mm`` (0.2 mm squeeze at the most)."""
+    gripped = [p.gripper for p in run.points if 0.0 < p.gripper < OPEN_MM]
+    assert gripped and all(side_mm - 0.2 < g < side_mm for g in gripped), gripped
+    return gripped
+
+
+def test_put_at_sets_the_block_down_at_its_target_and_lets_it_go(panda):
+    session = Session.open(workcell_dir("panda_blocks"), robot=panda)
+    start = {o.name: o for o in session.workcell}
+    session.clear_program()
+    session.put_at("block2", 450.0, 150.0, 0.0, -15.0)  # block2 starts at (400, 250), turned 30 deg
+    run = session.compute()
+    assert run.ok, run.collision_report()
+    _gripped(run, start["block2"].size[0])  # 40 mm, from the workcell file
+    final = {o.name: o for o in run.simulation.final_workcell}
+    lo, _ = final["block2"].bounds()
+    assert final["block2"].centre[:2] == pytest.approx((450.0, 150.0), abs=0.5)
+    assert lo[2] == pytest.approx(0.0, abs=0.1)  # its bottom on the floor (z 0 in the task)
+    assert abs((final["block2"].rz + 15.0 + 45.0) % 90.0 - 45.0) < 0.5  # turned to -15 deg (a square: mod 90)
+    assert [name for _, name in run.simulation.releases] == ["block2"] and run.simulation.attached[-1] is None
+    for other in ("block1", "block3"):  # untouched
+        assert np.allclose(final[other].position, start[other].position, atol=1e-9)
+
+
+def test_grasp_grips_the_block_where_it_stands_and_holds_it(panda):
+    session = Session.open(workcell_dir("panda_blocks"), robot=panda)
+    start = {o.name: o for o in session.workcell}
+    session.clear_program()
+    session.grasp("block3")  # block3 at (400, -250, 20), turned -20 deg
+    run = session.compute()
+    assert run.ok, run.collision_report()
+    opening = _gripped(run, start["block3"].size[0])
+    sim = run.simulation
+    assert [g.object for _, g in sim.grasps] == ["block3"]
+    assert sim.attached[-1] == "block3" and not sim.releases  # held at the end
+    assert sim.gripper[-1] == pytest.approx(opening[-1], abs=1e-9)
+    final = {o.name: o for o in sim.final_workcell}
+    assert np.allclose(final["block3"].position, start["block3"].position, atol=0.3)  # gripped, not carried
+    tool = panda.fk(run.trajectory.q[-1])
+    assert (tool.x, tool.y) == pytest.approx((400.0, -250.0), abs=0.5)  # the hand over the block's centre
+    assert tool.pitch == pytest.approx(-90.0, abs=1e-6)  # from above
+    assert start["block3"].bounds()[0][2] < tool.z < start["block3"].top  # between the fingers' reach
+    closing = panda.closing_direction(run.trajectory.q[-1])  # across the block: along one of its sides
+    assert abs((rad_to_deg(math.atan2(closing[1], closing[0])) + 20.0 + 45.0) % 90.0 - 45.0) < 0.5
+
+
+def test_the_app_frames_the_whole_arm(panda):
+    from vrs_nb.ui import VRS
+
+    app = VRS(Session.open(workcell_dir("panda_blocks"), robot=panda))
+    lo, hi = app.task_area()
+    for name, at in panda.joint_positions(panda.home).items():  # every joint of the arm as it starts
+        assert np.all(at >= lo) and np.all(at <= hi), (name, at, lo, hi)
 
 
 def test_points_file_has_one_column_per_joint(panda, tmp_path):

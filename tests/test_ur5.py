@@ -1,6 +1,6 @@
 """The UR5 with example-robot-data's gripper as a task-level arm: its model against UR's published DH
-parameters, the numeric IK and its branch preference, PUT…ON and PUT…AT proven by the sweep, the
-fingers made from the URDF's fork, no device output."""
+parameters, the numeric IK and its branch preference, PUT…ON, PUT…AT and GRASP proven by the sweep,
+the fingers made from the URDF's fork, no device output."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from vrs_nb.resources import workcell_dir
 from vrs_nb.robots import load_robot
 from vrs_nb.session import Session
 from vrs_nb.simulation import simulate
+from vrs_nb.units import rad_to_deg
 
 # Universal Robots' published UR5 DH parameters [m, rad] (independent of the URDF)
 DH_D = (0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823)
@@ -103,6 +104,26 @@ def test_put_on_and_put_at_on_the_ur5_with_no_collision_and_the_sweep_sees_a_blo
     b1 = moved["block1"]
     moved.set_pose("block1", np.array([550.0, -150.0, b1.position[2]]), b1.quaternion)
     assert not simulate(ur5, moved, run.trajectory).ok
+
+
+def test_grasp_grips_the_block_where_it_stands_and_holds_it(ur5):
+    session = Session.open(workcell_dir("ur5_blocks"), robot=ur5)
+    start = {o.name: o for o in session.workcell}
+    session.clear_program()
+    session.grasp("block2")  # block2 at (400, 250, 20), turned 30 deg (workcell file)
+    run = session.compute()
+    assert run.ok, run.collision_report()
+    side = start["block2"].size[0]  # 40 mm
+    sim = run.simulation
+    assert [g.object for _, g in sim.grasps] == ["block2"]
+    assert sim.attached[-1] == "block2" and not sim.releases  # held at the end
+    assert side - 0.2 < sim.gripper[-1] < side  # the plates stop on the block
+    final = {o.name: o for o in sim.final_workcell}
+    assert np.allclose(final["block2"].position, start["block2"].position, atol=0.3)  # gripped, not carried
+    tool = ur5.fk(run.trajectory.q[-1])
+    assert (tool.x, tool.y) == pytest.approx((400.0, 250.0), abs=0.5) and tool.pitch == pytest.approx(-90.0, abs=1e-6)
+    closing = ur5.closing_direction(run.trajectory.q[-1])  # across the block: along one of its sides
+    assert abs((rad_to_deg(math.atan2(closing[1], closing[0])) - 30.0 + 45.0) % 90.0 - 45.0) < 0.5
 
 
 def test_vrs_send_refuses_the_ur5(tmp_path, capsys):
