@@ -141,10 +141,13 @@ class ControllerError(VRSError):
         code: the ``ER`` code (1 = error mode I, hardware; 2 = error mode II,
         command or position); line: the program line that caused it (None if
         unknown); command: its text; detail: the reason, when the controller
-        is the virtual one (None for a real robot, which only gives the code).
+        is the virtual one (None for a real robot, which only gives the code);
+        program_line: for a stored program the robot stopped (``RN``), the
+        program line it stopped at, when that is known (else None).
     """
 
-    def __init__(self, code: int, line: int | None, command: str, detail: str | None = None):
+    def __init__(self, code: int, line: int | None, command: str, detail: str | None = None, *,
+                 program_line: int | None = None):
         where = f"line {line}: " if line is not None else ""
         why = f": {detail}" if detail else ""
         super().__init__(f"{where}{command}: controller error {code}{why}")
@@ -152,6 +155,7 @@ class ControllerError(VRSError):
         self.line = line
         self.command = command
         self.detail = detail
+        self.program_line = program_line
 
 
 class LinkError(VRSError):

@@ -8,6 +8,9 @@ run), unless forced; a forced send still lists the rehearsal's failures
 and exits 1. ``vrs send`` resets an error mode left by an earlier run (RS)
 before the program, and on Ctrl-C sends nothing more, waits for the command
 in flight and reports it with the controller's ER and WH (exit 130).
+``vrs send --run`` sends a stored program (numbered lines) and then runs it
+with ``RN``, printing each reply its queries give as the program runs; a
+program the robot stops names the program line it stopped at.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from typing import TYPE_CHECKING
 from . import bounded, number
 
 if TYPE_CHECKING:
-    from ..rvm1.link import Link
+    from ..rvm1.link import Link, Sent
 
 
 def register(sub) -> None:
@@ -61,6 +64,9 @@ def register(sub) -> None:
     send.add_argument("--port", metavar="DEVICE", help="serial device, e.g. /dev/ttyUSB0 (not needed with --dry-run)")
     send.add_argument("--dry-run", action="store_true", help="only rehearse: simulate and dry-run, send nothing")
     send.add_argument("--force", action="store_true", help="send even if the rehearsal fails")
+    send.add_argument("--run", action="store_true",
+                      help="a stored program (numbered lines): run it with RN once stored (unless the file "
+                           "has its own RN), reading the replies of its queries as it runs")
     send.add_argument("--workcell", type=Path, metavar="DIR", help="check collisions against this workcell")
     send.add_argument("--baud", type=bounded(50, 4_000_000, "bit/s", integer=True), default=9600,
                       help="baud rate (default 9600)")
@@ -214,6 +220,7 @@ def _device_robot(name: str) -> None:
 def _send(args: argparse.Namespace) -> int:
     from ..exceptions import FileFormatError, ProgramRejected, WorkcellError
     from ..robot import RVM1
+    from ..rvm1.commands import command
     from ..rvm1.controller import format_pose
     from ..rvm1.link import Link, SerialSettings
     from ..rvm1.rehearsal import rehearse, run_stored
@@ -234,6 +241,12 @@ def _send(args: argparse.Namespace) -> int:
         raise UsageError(f"vrs send: {exc}") from None
     robot = RVM1()
     program = _read_commands(args.file)
+    if args.run:
+        if not any(c.number is not None for c in program):
+            raise UsageError(f"vrs send --run: {args.file} stores no program lines (numbered lines such as "
+                             "10 MO 1): nothing to run")
+        if run_stored(program):
+            program.append(command("RN"))
     workcell = None
     if args.workcell is not None:
         try:
@@ -258,21 +271,34 @@ def _send(args: argparse.Namespace) -> int:
             if stale:
                 print(f"the controller was in error mode {stale} (left by an earlier run): reset it with RS")
             sent = link.send_program(rehearsal, force=args.force, tolerance_mm=args.tolerance_mm,
-                                     tolerance_deg=args.tolerance_deg)
+                                     tolerance_deg=args.tolerance_deg, on_sent=_show_sent)
         except KeyboardInterrupt:
             return _interrupted(link, args.port)
-    for item in sent:
-        if item.pose is not None:
-            print(f"line {item.line:>4}  {str(item.command):<42} WH {format_pose(item.pose)}")
-    print(f"sent {len(sent)} commands to {args.port}")
+    commands = [item for item in sent if item.number is None]
+    replies = len(sent) - len(commands)
+    print(f"sent {len(commands)} commands to {args.port}"
+          + (f"; the stored program ran (RN) and answered {replies} line(s)" if any(
+              c.name == "RN" for c in program) else ""))
     if run_stored(program):
         print("the program's numbered lines are stored in the controller, not run: RN runs them "
-              "(the rehearsal above ran them so)")
+              "(vrs send --run stores and runs them; the rehearsal above ran them so)")
     if not rehearsal.ok:
         print(f"vrs: sent by --force although the rehearsal failed: {len(rehearsal.problems)} problem(s), "
               "listed above", file=sys.stderr)
         return 1
     return 0
+
+
+def _show_sent(item: "Sent") -> None:
+    """One line of ``vrs send``'s output as the robot does it: a move's WH, a stored program's reply."""
+    from ..rvm1.controller import format_pose
+
+    if item.number is not None:
+        what = f"program line {item.number:>4}  {item.command}"
+        print(f"line {item.line if item.line is not None else '-':>4}  {what:<42} {item.reply}", flush=True)
+    elif item.pose is not None:
+        print(f"line {item.line if item.line is not None else '-':>4}  {str(item.command):<42} "
+              f"WH {format_pose(item.pose)}", flush=True)
 
 
 def _interrupted(link: Link, port: str) -> int:

@@ -158,7 +158,10 @@ class Eprom:
 
 
 class _Refused(Exception):
-    """A command the controller will not carry out (error mode II)."""
+    """A command the controller will not carry out (error mode II); ``reply``: what it answered
+    before (the queries of a program that stopped at a later line)."""
+
+    reply: str | None = None
 
 
 class _Run:
@@ -244,7 +247,8 @@ class VirtualController:
     def receive(self, text: str) -> str | None:
         """Handle one line as it arrives on the serial port; return the reply (no final terminator).
 
-        A program's queries (``RN``) answer one line each, joined by ``TERMINATOR``.
+        A program's queries (``RN``) answer one line each, joined by ``TERMINATOR`` (a program
+        stopped by an error has still answered the queries it ran before the line that failed).
         """
         self.received.append(text)
         try:
@@ -274,7 +278,7 @@ class VirtualController:
                 reply, pose = self._carry_out(cmd, index)
         except _Refused as exc:
             self.enter_error_mode(ERROR_COMMAND, str(exc))
-            return None
+            return exc.reply
         self.steps.append(Step(index, cmd.line, cmd, reply, start, self.time, self.q.copy(),
                                pose if pose is not None else self.where(), self.gripper))
         return reply
@@ -552,6 +556,9 @@ class VirtualController:
                 if run.ended or (last is not None and number >= last and run.jump is None):
                     break
                 run.current = run.jump if run.jump is not None else run.after(number)
+        except _Refused as exc:
+            exc.reply = TERMINATOR.join(replies) if replies else None  # the lines before did answer
+            raise
         finally:
             self._run = None
         return (TERMINATOR.join(replies) if replies else None), None

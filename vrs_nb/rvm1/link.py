@@ -18,6 +18,16 @@ tolerance — and raises with the line and what happened; nothing is sent
 after a fault. A program may only be sent after a ``Rehearsal`` (simulation
 and dry run on the virtual controller) passed, unless forced.
 
+A stored program runs on the controller by ``RN``, which answers nothing of its
+own; each query the program runs (``WH``, ``PR``, ``CR``...) answers a line
+when its line has run. ``send_program`` reads those replies in the order the
+rehearsal's dry run has them, each within its predicted time (plus margin and
+time-out), checks their format, and a ``WH``/``PR`` against the dry run's pose;
+then ``ER`` (the program's end) and ``WH`` against the pose the run ends at.
+When the robot stops the program with an error, no line says which one
+failed: the link asks ``WH`` and names the program line(s) the dry run has
+the arm standing there before (see ``_stopped``).
+
 A controller left in error mode by an earlier run would fail the program's
 first command: ``Link.clear_error`` asks ``ER`` and resets a stale error with
 ``RS`` before a program goes out. When the host is interrupted mid-program
@@ -31,16 +41,18 @@ Jogging a live robot (``Link.jog``) is capped at speed level
 from __future__ import annotations
 
 import math
+import re
 import termios
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import serial
 
-from ..exceptions import ControllerError, LinkError, ProgramRejected
+from ..exceptions import ControllerError, LinkError, ProgramRejected, VRSError
 from ..pose import Pose
 from .commands import Command, command
-from .controller import parse_pose_reply
+from .controller import Traced, format_pose, parse_pose_reply
 
 TERMINATORS = {"CR": b"\r", "LF": b"\n", "CRLF": b"\r\n"}
 HANDSHAKES = ("rtscts", "xonxoff", "none")
@@ -49,6 +61,8 @@ MOTION_TIME_MARGIN = 1.5  # a move may take this many times the dry run's time b
 # [s] read poll: the port's timeout is set once, at open, because re-setting it
 # makes pyserial re-apply the frame, which a Linux pty refuses for 7 data bits
 _POLL = 0.02
+_INTEGER = re.compile(r"[+-]?\d+")
+_DECIMAL = re.compile(r"[+-]?\d+(\.\d+)?")
 
 
 @dataclass(frozen=True)
@@ -98,12 +112,17 @@ class Standing:
 
 @dataclass(frozen=True)
 class Sent:
-    """One command the controller accepted: its line, reply (queries) and ``WH`` after it (moves)."""
+    """One command the controller accepted: its line, reply (queries) and ``WH`` after it (moves).
+
+    A query a stored program ran is one too: ``number`` is its program line (None: a command
+    sent), ``command`` the query, ``line`` the file line it was stored from.
+    """
 
     line: int | None
     command: Command
     reply: str | None
     pose: Pose | None
+    number: int | None = None
 
 
 class Link:
@@ -230,8 +249,9 @@ class Link:
 
     # ------------------------------------------------------------ programs
     def send_program(self, rehearsal, *, force: bool = False, tolerance_mm: float = 1.0,
-                     tolerance_deg: float = 1.0) -> list[Sent]:
-        """Send a rehearsed program; return what was sent, in order.
+                     tolerance_deg: float = 1.0, on_sent: Callable[[Sent], None] | None = None) -> list[Sent]:
+        """Send a rehearsed program; return what was sent, in order (with the replies of a
+        stored program's queries, as its ``RN`` runs it).
 
         Args:
             rehearsal: ``vrs_nb.rvm1.rehearsal.rehearse(program, ...)`` of the program.
@@ -239,13 +259,15 @@ class Link:
                 failure are then not checked against a predicted pose).
             tolerance_mm, tolerance_deg: how far ``WH`` may be from the predicted pose
                 [mm, deg]: finite and > 0.
+            on_sent: called with each ``Sent`` as it is done (e.g. to print it while the program runs).
         A controller still in error mode from before fails the first command:
         call ``clear_error`` first.
 
         Raises:
             ValueError: a tolerance that is not a finite positive number (nothing sent).
             ProgramRejected: the rehearsal failed and ``force`` is False (nothing sent).
-            ControllerError, LinkError: the first fault (nothing sent after it).
+            ControllerError, LinkError: the first fault (nothing sent after it); a stored
+                program stopped by the robot names the program line(s) it stopped at.
         """
         for name, value in (("tolerance_mm", tolerance_mm), ("tolerance_deg", tolerance_deg)):
             if not 0 < value < math.inf:
@@ -256,8 +278,17 @@ class Link:
         self._serial.reset_input_buffer()
         self._pending.clear()
         self._outstanding = 0
-        sent = []
+        sent: list[Sent] = []
+
+        def done(item: Sent) -> None:
+            sent.append(item)
+            if on_sent is not None:
+                on_sent(item)
+
         for i, cmd in enumerate(rehearsal.program):
+            if cmd.name == "RN":
+                self._run_program(cmd, rehearsal, i, (tolerance_mm, tolerance_deg), done)
+                continue
             duration = rehearsal.duration(i) * MOTION_TIME_MARGIN
             reply = self.checked(cmd, duration)
             pose = None
@@ -266,8 +297,107 @@ class Link:
                 expected = rehearsal.expected_pose(i)
                 if expected is not None:
                     _compare(cmd, pose, expected, tolerance_mm, tolerance_deg)
-            sent.append(Sent(cmd.line, cmd, reply, pose))
+            done(Sent(cmd.line, cmd, reply, pose))
         return sent
+
+    def _run_program(self, cmd: Command, rehearsal, index: int, tolerance: tuple[float, float],
+                     done: Callable[[Sent], None]) -> None:
+        """``RN``: read each reply of the program's queries as its line runs, then ``ER`` and ``WH``."""
+        trace = rehearsal.traces.get(index, [])
+        began = rehearsal.steps[index].start if index < len(rehearsal.steps) else 0.0
+        total = rehearsal.duration(index)
+        start_pose = self.where(cmd)  # where the arm stands as the program starts
+        self.transact(cmd, total * MOTION_TIME_MARGIN)
+        sent_at = time.monotonic()
+        self._outstanding += sum(t.reply is not None for t in trace)  # in flight (Ctrl-C: settle drains them)
+        answered = -1  # index in ``trace`` of the last query that answered
+        for k, traced in enumerate(trace):
+            if traced.reply is None:
+                continue
+            query = traced.command.unnumbered()
+            deadline = sent_at + (traced.end - began) * MOTION_TIME_MARGIN + self.settings.timeout
+            try:
+                reply = self._read_line(cmd, max(deadline - time.monotonic(), 0.0))
+            except LinkError as exc:
+                if exc.kind != "timeout":
+                    raise
+                raise self._stopped(cmd, trace, answered, k, start_pose, sent_at + total * MOTION_TIME_MARGIN,
+                                    tolerance) from None
+            about = Command(query.name, query.args, traced.command.line)
+            _check_reply(about, reply, f"program line {traced.number}: ")
+            pose = None
+            if query.name in ("WH", "PR"):
+                pose = parse_pose_reply(reply)
+                _compare(about, pose, parse_pose_reply(traced.reply), *tolerance,
+                         f"program line {traced.number}: ")
+            answered = k
+            done(Sent(traced.command.line, query, reply, pose, traced.number))
+        code = self.error_code(cmd, max(sent_at + total * MOTION_TIME_MARGIN - time.monotonic(), 0.0))
+        if code:
+            raise self._stopped(cmd, trace, answered, len(trace), start_pose, None, tolerance, code)
+        pose = self.where(cmd)
+        expected = rehearsal.steps[index].pose if index < len(rehearsal.steps) else None
+        if expected is not None:
+            _compare(cmd, pose, expected, *tolerance, "at the program's end: ")
+        done(Sent(cmd.line, cmd, None, pose))
+
+    def _stopped(self, cmd: Command, trace: list[Traced], answered: int, awaited: int, start_pose: Pose,
+                 end: float | None, tolerance: tuple[float, float], code: int | None = None) -> VRSError:
+        """The error for a program that gave no more replies: the robot stopped it (``ER`` 1 or 2) at
+        the line(s) the dry run has the arm stand where ``WH`` finds it, or a late / missing reply.
+
+        Args:
+            answered: index in ``trace`` of the last query that answered (-1: none);
+            awaited: index of the query whose reply did not come (``len(trace)``: none awaited);
+            end: monotonic time the program should have ended by (None: ``ER`` already asked);
+            code: ``ER`` if already asked.
+        """
+        if code is None:
+            reply = self._query(command("ER"), cmd, max(end - time.monotonic(), 0.0))
+            if reply not in ("0", "1", "2"):  # a program reply, late: the robot is slower than the dry run
+                late = trace[awaited]
+                return LinkError("timeout", cmd.line, str(cmd),
+                                 f"program line {late.number} ({late.command.unnumbered()}) answered later than "
+                                 f"the dry run's time allows (times {MOTION_TIME_MARGIN}, plus "
+                                 f"{self.settings.timeout} s)")
+            code = int(reply)
+        if not code:
+            missing = trace[awaited]
+            return LinkError("mismatch", cmd.line, str(cmd),
+                             f"the program ended (ER 0) without the reply of program line {missing.number} "
+                             f"({missing.command.unnumbered()}): it ran other lines than the dry run's")
+        here = self.where(cmd)
+        pose = start_pose
+        for traced in trace[:answered + 1]:
+            if traced.command.unnumbered().moves_arm:
+                pose = traced.pose
+        candidates = []  # lines the arm stands before, as WH finds it
+        for k in range(answered + 1, min(awaited + 1, len(trace))):
+            if _close(here, pose, *tolerance):
+                candidates.append(k)
+            if trace[k].command.unnumbered().moves_arm:
+                pose = trace[k].pose
+        after = (f"after program line {trace[answered].number} ({trace[answered].command.unnumbered()}), "
+                 "its last reply" if answered >= 0 else "before its first reply")
+        if not candidates:
+            detail = (f"the stored program stopped {after}; WH {format_pose(here)} is not where the dry run "
+                      "has the arm at any line after that")
+            return ControllerError(code, cmd.line, str(cmd), detail)
+        first = candidates[0]
+        run = [first]
+        while run[-1] + 1 in candidates:
+            run.append(run[-1] + 1)
+        a, b = trace[run[0]], trace[run[-1]]
+
+        def named(t: Traced) -> str:
+            stored = f", file line {t.command.line}" if t.command.line is not None else ""
+            return f"{t.number} ({t.command.unnumbered()}{stored})"
+
+        at = (f"at program line {named(a)}" if a is b else f"at one of program lines {named(a)} .. {named(b)}")
+        more = "; the arm stands there at later lines too" if len(candidates) > len(run) else ""
+        detail = (f"the stored program stopped {at}: WH {format_pose(here)} is where the dry run has the arm "
+                  f"before that line ({after}){more}")
+        return ControllerError(code, cmd.line, str(cmd), detail, program_line=a.number if a is b else None)
 
     def jog(self, cmd: Command, speed: int = JOG_SPEED_LIMIT) -> Pose:
         """Jog the live arm by ``MJ`` (joint increments) or ``DW`` (tool offset), at most at speed 3.
@@ -326,18 +456,39 @@ class Link:
         return line.decode("ascii")
 
 
-def _check_reply(cmd: Command, reply: str | None) -> None:
-    try:
-        parse_pose_reply(reply or "")
-    except ValueError:
-        raise LinkError("garbled", cmd.line, str(cmd), f"{cmd.name} answered {reply!r}") from None
+def _check_reply(cmd: Command, reply: str | None, where: str = "") -> None:
+    """A query's reply in its format (docs/MOVEMASTER.md): a pose, 0/1/2, an integer, a decimal, a line."""
+    text = reply or ""
+    name = cmd.name
+    if name in ("WH", "PR"):
+        try:
+            parse_pose_reply(text)
+            return
+        except ValueError:
+            pass
+    elif name == "ER" and text in ("0", "1", "2") or name in ("CR", "DR") and _INTEGER.fullmatch(text) or (
+            name == "WT" and _DECIMAL.fullmatch(text)) or name == "LR":
+        return
+    raise LinkError("garbled", cmd.line, str(cmd), f"{where}{name} answered {reply!r}")
 
 
-def _compare(cmd: Command, got: Pose, expected: Pose, tolerance_mm: float, tolerance_deg: float) -> None:
-    off_mm = got.distance_mm(expected)
+def _offsets(got: Pose, expected: Pose) -> tuple[float, float]:
+    """How far [mm, deg] two poses are apart (position; the larger of pitch and roll)."""
     off_deg = max(abs(math.remainder(a - b, 360.0)) for a, b in
                   ((got.pitch, expected.pitch), (got.roll, expected.roll)))
+    return got.distance_mm(expected), off_deg
+
+
+def _close(got: Pose, expected: Pose, tolerance_mm: float, tolerance_deg: float) -> bool:
+    off_mm, off_deg = _offsets(got, expected)
+    return off_mm <= tolerance_mm and off_deg <= tolerance_deg
+
+
+def _compare(cmd: Command, got: Pose, expected: Pose, tolerance_mm: float, tolerance_deg: float,
+             where: str = "") -> None:
+    off_mm, off_deg = _offsets(got, expected)
     if off_mm > tolerance_mm or off_deg > tolerance_deg:
+        said = cmd.name if cmd.name in ("WH", "PR") else "WH"
         raise LinkError("mismatch", cmd.line, str(cmd),
-                        f"WH {got} is {off_mm:.1f} mm / {off_deg:.1f} deg from the simulated pose {expected} "
-                        f"(tolerance {tolerance_mm} mm / {tolerance_deg} deg)")
+                        f"{where}{said} {got} is {off_mm:.1f} mm / {off_deg:.1f} deg from the simulated pose "
+                        f"{expected} (tolerance {tolerance_mm} mm / {tolerance_deg} deg)")

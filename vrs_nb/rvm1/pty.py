@@ -18,7 +18,8 @@ the slave open, so the server sees each one hang up (see ``_line_settings``).
 
 With ``realtime=True`` the server holds each command for as long as the
 controller's move takes, so the next command waits in the tty buffer as it
-would on the real drive unit; by default it answers at once (for tests).
+would on the real drive unit, and a stored program (``RN``) answers each of
+its queries when its line has run; by default it answers at once (for tests).
 """
 
 from __future__ import annotations
@@ -168,13 +169,23 @@ class PtyServer:
                                             f"{self.settings.baudrate} baud, {self.settings.stopbits} stop bits")
             self._report(text, None)
             return
-        before = len(controller.steps)
+        began, trace = controller.time, controller.trace
         reply = controller.receive(text)
-        if self.realtime:
-            busy = sum(s.duration for s in controller.steps[before:])
-            self._stop.wait(busy)
-        if reply is not None and not self._stop.is_set():
-            os.write(self._master, (reply + TERMINATOR).encode("ascii"))
+        busy = controller.time - began  # [s] what the command took (a program stopped by an error too)
+        if controller.trace is not trace:  # it ran a stored program: each query answered as its line ran
+            timed = [(t.end - began, t.reply) for t in controller.trace if t.reply is not None]
+        else:
+            timed = [(busy, reply)] if reply is not None else []
+        waited = 0.0
+        for at, line in timed:
+            if self.realtime and at > waited:
+                self._stop.wait(at - waited)
+                waited = at
+            if self._stop.is_set():
+                break
+            os.write(self._master, (line + TERMINATOR).encode("ascii"))
+        if self.realtime and busy > waited:
+            self._stop.wait(busy - waited)
         self._report(text, reply)
 
     def _report(self, text: str, reply: str | None) -> None:

@@ -9,7 +9,9 @@ will send it unforced; each failure is kept with its line:
 3. the dry run on a ``VirtualController`` accepts every command (defined
    positions, reachable moves, ``MJ`` inside the limits, straight lines
    inside the reach) — its steps give the pose and time of every move, which
-   the link checks the real robot's ``WH`` against;
+   the link checks the real robot's ``WH`` against; a program run by ``RN``
+   also gives the lines it runs, with the time, reply and pose of each
+   (``traces``), which the link reads the robot's replies by;
 4. with a workcell, the arm's executed trajectory collides with nothing from
    the end of the first arm move on (where the arm comes from is not known).
 
@@ -21,7 +23,7 @@ stored program makes and not an empty run that passes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -29,7 +31,7 @@ from ..exceptions import ControllerError, Unreachable
 from ..pose import Pose
 from ..simulation import simulate
 from .commands import Command, command
-from .controller import ExecutedTrajectory, Step, VirtualController
+from .controller import ExecutedTrajectory, Step, Traced, VirtualController
 from .frames import ControllerFrame, tool_length_mm
 
 TOOL_LENGTH_TOLERANCE_MM = 0.05  # a TL this close to the URDF's counts as equal (0.1 mm resolution)
@@ -43,13 +45,15 @@ class Rehearsal:
         program: the commands rehearsed; steps: the dry run's steps (one per
         command up to the first controller error); trajectory: what the arm
         did in the dry run; problems: ``(line, detail)`` of every failed check,
-        in program order per check.
+        in program order per check; traces: for each ``RN`` of the program (by
+        its index), the stored lines the dry run ran (``Traced``), in order.
     """
 
     program: list[Command]
     steps: list[Step]
     trajectory: ExecutedTrajectory
     problems: list[tuple[int | None, str]]
+    traces: dict[int, list[Traced]] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -90,14 +94,18 @@ def rehearse(program: list[Command], robot=None, *, workcell=None, frame: Contro
     program = list(program)
     problems = _static_problems(program, robot, frame)
     controller = VirtualController(robot, frame=frame, start=start)
+    traces: dict[int, list[Traced]] = {}
     try:
-        controller.run(program + ([command("RN")] if run_stored(program) else []))
+        for i, cmd in enumerate(program + ([command("RN")] if run_stored(program) else [])):
+            controller.run([cmd])
+            if cmd.name == "RN":
+                traces[i] = controller.trace
     except ControllerError as exc:
         problems.append((exc.line, f"dry run: {exc.command}: controller error {exc.code}: {exc.detail}"))
     trajectory = controller.trajectory()
     if workcell is not None:
         problems += _collision_problems(robot, workcell, controller.steps, trajectory, controller.trace)
-    return Rehearsal(program, controller.steps, trajectory, problems)
+    return Rehearsal(program, controller.steps, trajectory, problems, traces)
 
 
 def run_stored(program: list[Command]) -> bool:

@@ -1,0 +1,136 @@
+"""Sending a stored program and running it (``vrs send --run``, ``Link.send_program`` with ``RN``):
+the lines are stored, ``RN`` runs them, each query the program runs answers as its line
+runs, and a program the robot stops names the program line it stopped at. Against the
+emulator's pty (``PtyServer``), as a real robot's serial port."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from vrs_nb.cli import main
+from vrs_nb.exceptions import ControllerError, LinkError
+from vrs_nb.rvm1.controller import VirtualController
+from vrs_nb.rvm1.link import Link, SerialSettings
+from vrs_nb.rvm1.program import parse_program
+from vrs_nb.rvm1.pty import PtyServer
+from vrs_nb.rvm1.rehearsal import rehearse
+
+NEAR = "+300.0,+100.0,+150.0,-90.0,+0.0"  # position 1, as PD 1 defines it
+FAR = "+0.0,+540.0,+250.0,+0.0,+0.0"  # position 2: in reach with the URDF's tool (107 mm), not with a 50 mm one
+STORED = f"""\
+10 SP 9
+20 PD 1, 300, 100, 150, -90, 0
+30 PD 2, 0, 540, 250, 0, 0
+40 SC 1, 7
+50 MO 1
+60 WH
+70 MO 2
+80 IC 1
+90 CR 1
+100 PR 2
+110 WH
+"""
+
+
+def test_send_run_stores_runs_and_prints_the_replies_of_the_programs_queries(tmp_path, capsys, robot):
+    path = tmp_path / "stored.prg"
+    path.write_text(STORED)
+    controller = VirtualController(robot)
+    with PtyServer(controller) as server:
+        assert main(["send", str(path), "--run", "--port", server.device, "--timeout", "30"]) == 0
+    # stored (each checked by ER), then WH (where the arm starts), RN, ER (answered when the program
+    # has ended), WH
+    assert [line.split()[0] for line in controller.received if line != "ER"][-14:-3] == [
+        line.split()[0] for line in STORED.splitlines()]
+    assert controller.received[-4:] == ["WH", "RN", "ER", "WH"]
+    assert not controller.error_code
+    out = [" ".join(line.split()) for line in capsys.readouterr().out.splitlines()]
+    replies = [line.split(" ", 5)[-1] for line in out if "program line" in line]
+    # the replies, in the order the lines ran: PD 1's pose, counter 1 after SC 1, 7 and IC 1, PD 2's pose
+    assert replies == [f"WH {NEAR}", "CR 1 8", f"PR 2 {FAR}", f"WH {FAR}"]
+    assert f"line 6 program line 60 WH {NEAR}" in out  # file line 6 stored program line 60
+    assert out[-2] == f"line - RN WH {FAR}"  # where the run ends, checked against the dry run's
+    assert out[-1] == f"sent 12 commands to {server.device}; the stored program ran (RN) and answered 4 line(s)"
+    assert controller.receive("WH") == FAR
+
+
+def test_send_run_refuses_a_program_without_stored_lines(tmp_path, capsys):
+    path = tmp_path / "plain.prg"
+    path.write_text("PD 1, 300, 100, 150, -90, 0\nMO 1\n")
+    assert main(["send", str(path), "--run", "--dry-run"]) == 2
+    assert "stores no program lines (numbered lines such as 10 MO 1): nothing to run" in capsys.readouterr().err
+
+
+def test_a_program_the_robot_stops_names_the_line(tmp_path, capsys, robot):
+    # the robot still has a 50 mm tool set (TL, from earlier work): position 2 is out of its reach,
+    # so it stops the program at line 70 in error mode II, after line 60's WH answered
+    path = tmp_path / "stored.prg"
+    path.write_text(STORED)
+    controller = VirtualController(robot, tool_length=50.0)
+    with PtyServer(controller) as server:
+        assert main(["send", str(path), "--run", "--port", server.device, "--timeout", "0.3"]) == 1
+    captured = capsys.readouterr()
+    assert f"line 6 program line 60 WH {NEAR}" in " ".join(captured.out.split())  # as it came, before the stop
+    assert controller.error_code == 2 and "line 70 (MO 2)" in controller.error_detail
+    assert ("vrs: RN: controller error 2: the stored program stopped at program line 70 "
+            "(MO 2, file line 7): WH +300.0,+100.0,+150.0,-90.0,+0.0 is where the dry run has the arm "
+            "before that line (after program line 60 (WH), its last reply)") in captured.err
+
+
+def test_the_link_names_the_lines_the_stop_can_be_at_without_waiting_when_no_reply_is_due(robot):
+    # IC 1 before MO 2: the arm stands where line 50 left it whether IC 1 or MO 2 failed
+    program = parse_program(STORED.replace("70 MO 2\n80 IC 1\n", "70 IC 1\n80 MO 2\n")
+                            .replace("90 CR 1\n100 PR 2\n110 WH\n", "") + "RN\n")
+    rehearsal = rehearse(program, robot)
+    assert rehearsal.ok and [t.number for t in rehearsal.traces[len(program) - 1]] == [
+        10, 20, 30, 40, 50, 60, 70, 80]
+    controller = VirtualController(robot, tool_length=50.0)
+    with PtyServer(controller) as server, Link(server.device, SerialSettings(timeout=0.5)) as link:
+        with pytest.raises(ControllerError) as caught:
+            link.send_program(rehearsal)
+    assert caught.value.code == 2 and caught.value.program_line is None and caught.value.line == 9
+    assert "stopped at one of program lines 70 (IC 1, file line 7) .. 80 (MO 2, file line 8)" in str(caught.value)
+    assert controller.received[-3:] == ["RN", "ER", "WH"]  # the last reply read, ER asked at once
+
+
+def test_a_reply_off_the_dry_runs_pose_is_a_mismatch_naming_the_program_line(robot):
+    # the program starts with a relative move: the dry run assumes the arm at the origin, the robot's
+    # waist stands at 30 deg: line 20's WH is the dry run's pose (radius 372.7 mm) turned by 30 deg,
+    # 2 * 372.7 * sin 15 deg = 192.9 mm off; nothing more is sent
+    program = parse_program("10 DJ 2, -10\n20 WH\n30 DJ 1, 10\nRN\n")
+    controller = VirtualController(robot, start=[0.5235987755982988, 0.0, 0.0, 0.0, 0.0])
+    with PtyServer(controller) as server, Link(server.device, SerialSettings(timeout=5.0)) as link:
+        with pytest.raises(LinkError) as caught:
+            link.send_program(rehearse(program, robot))
+    assert caught.value.kind == "mismatch" and caught.value.line == 2
+    assert "program line 20: WH " in caught.value.detail and "192.9 mm / 0.0 deg from the simulated pose 0 372.7" in str(caught.value)
+    assert controller.received[-1] == "RN"  # nothing after the mismatch (the run had ended)
+
+
+def test_realtime_replies_come_as_their_lines_run(robot):
+    program = parse_program("10 SP 9\n20 DJ 1, 60\n30 WH\n40 DJ 1, -60\n50 WH\nRN\n")  # from the origin
+    rehearsal = rehearse(program, robot)
+    trace = rehearsal.traces[len(program) - 1]
+    began = rehearsal.steps[-1].start
+    due = [t.end - began for t in trace if t.reply is not None]  # [s] after RN, per the dry run
+    arrived = []
+    controller = VirtualController(robot)
+    with PtyServer(controller, realtime=True) as server, Link(server.device, SerialSettings(timeout=30)) as link:
+        sent_at = []
+        original = link.transact
+
+        def transact(cmd, extra_time=0.0):
+            if cmd.name == "RN":
+                sent_at.append(time.monotonic())
+            return original(cmd, extra_time)
+
+        link.transact = transact
+        sent = link.send_program(rehearsal, on_sent=lambda item: arrived.append(time.monotonic()))
+    replies = [item for item in sent if item.number is not None]
+    # the origin's WH is (0, 410, 121, -90, 0): the waist at 60 deg puts it at 410 (-sin 60, cos 60)
+    assert [item.reply for item in replies] == ["-355.1,+205.0,+121.0,-90.0,+0.0", "+0.0,+410.0,+121.0,-90.0,+0.0"]
+    # lower bounds only: a reply never comes before its line has run (a loaded machine is only slower)
+    first, second = (arrived[sent.index(item)] - sent_at[0] for item in replies)
+    assert first >= due[0] - 0.05 and second >= due[1] - 0.05 and due[1] > due[0] + 0.5
