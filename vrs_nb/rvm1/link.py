@@ -395,8 +395,9 @@ class Link:
 
         at = (f"at program line {named(a)}" if a is b else f"at one of program lines {named(a)} .. {named(b)}")
         more = "; the arm stands there at later lines too" if len(candidates) > len(run) else ""
+        before = "before that line" if a is b else "before each of them"
         detail = (f"the stored program stopped {at}: WH {format_pose(here)} is where the dry run has the arm "
-                  f"before that line ({after}){more}")
+                  f"{before} ({after}){more}")
         return ControllerError(code, cmd.line, str(cmd), detail, program_line=a.number if a is b else None)
 
     def jog(self, cmd: Command, speed: int = JOG_SPEED_LIMIT) -> Pose:
