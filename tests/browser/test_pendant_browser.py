@@ -34,6 +34,18 @@ def test_pendant_keys_move_the_arm_in_the_view(tmp_path, artifacts):
         after = canvas.screenshot()
         page.screenshot(path=str(artifacts / "pendant_after.png"))
         assert "PTP 000" in lab_page.execute("print(app.pendant_panel.display.value)")
+        # held down, B+ jogs on: past more than one 5-degree step, however slowly the kernel answers
+        waist = "round(__import__('math').degrees(app.session.q[0]), 6)"
+        page.locator('button[title="teaching box key B+"]').hover()
+        page.mouse.down()
+        wait_for(lab_page, f"{waist} > 35.0 + 1e-6", timeout=60)
+        page.mouse.up()
+        # the kernel takes messages in order: once it has answered these, no tick of the hold is left
+        released = float(lab_page.execute(f"print({waist})"))
+        later = [float(lab_page.execute(f"print({waist})")) for _ in range(3)]
+        assert released > 35.0 and later == [released] * 3, (released, later)  # stopped with the release
+        assert abs(released - round(released)) < 1e-6  # whole 1-degree hold steps on the 30 degrees
+        assert "DJ 1, " in lab_page.execute("print(app.pendant_panel.log.value)")
         errors = [e for e in lab_page.console_errors if "favicon" not in e]
         assert not errors, errors
     a = np.asarray(Image.open(BytesIO(before)).convert("L"), dtype=int)
