@@ -34,6 +34,18 @@ _CHECK_ORDER = (2, 1, 0, 3, 4)  # elbow first: the elbow-down branch fails there
 _TAU = math.tau
 
 
+def nearest_first(solutions: list[np.ndarray], near) -> list[np.ndarray]:
+    """IK branches ordered by squared joint distance [rad^2] to ``near`` (unchanged without it).
+
+    The one ordering of every closed-form IK (the RV-M1's, the SO-ARMs'); the sort is
+    stable, so equally near branches keep the solver's own order.
+    """
+    if near is None:
+        return solutions
+    ref = np.asarray(near, dtype=float)[:len(solutions[0])] if solutions else None
+    return sorted(solutions, key=lambda q: float(np.sum((q - ref) ** 2)))
+
+
 @dataclass(frozen=True)
 class ArmGeometry:
     """RV-M1 link lengths [mm] and joint ranges [rad] (waist .. roll)."""
@@ -151,11 +163,7 @@ class ClosedFormIK:
                     solutions.append(q)
         if not solutions:
             raise self._unreachable(pose, best_reach, worst)
-        arrays = [np.array(q) for q in solutions]
-        if near is not None:
-            n = np.asarray(near, dtype=float)[:5]
-            arrays.sort(key=lambda q: float(np.sum((q - n) ** 2)))
-        return arrays
+        return nearest_first([np.array(q) for q in solutions], near)
 
     def _unreachable(self, pose: Pose, reach: float, worst) -> Unreachable:
         if worst is None:

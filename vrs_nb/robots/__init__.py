@@ -23,6 +23,7 @@ ROBOT_FILE = "robot.txt"
 ROBOTS = {
     "rvm1": ("vrs_nb.robot", "RVM1"),
     "so101": ("vrs_nb.robots.so101", "SO101"),
+    "so100": ("vrs_nb.robots.so100", "SO100"),
     "panda": ("vrs_nb.robots.panda", "Panda"),
     "ur5": ("vrs_nb.robots.ur5", "UR5"),
 }

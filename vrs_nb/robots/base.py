@@ -46,6 +46,8 @@ class URDFRobot(ArmJoints):
         finger_joints: ``{joint: (scale, offset)}``: joint value = offset + scale x opening [mm].
         gripper_range: (closed, fully open) opening [mm].
         visual_is_collision: the URDF draws the arm with its collision meshes (loaded once).
+        collide_with_visual: the URDF's collision meshes miss links (the SO-100's jaws): the
+            visual meshes collide instead (loaded once).
     """
 
     name = "robot"
@@ -54,14 +56,18 @@ class URDFRobot(ArmJoints):
 
     def __init__(self, urdf: str | Path, package_dirs, joints, tool_frame: str, *, finger_joints: dict,
                  gripper_range: tuple[float, float], finger_links, hand_joint: str, hand_frame: str,
-                 home=None, visual_is_collision: bool = False):
+                 home=None, visual_is_collision: bool = False, collide_with_visual: bool = False):
         self.urdf_path = Path(urdf)
         dirs = [str(p) for p in package_dirs]
         self.model = pin.buildModelFromUrdf(str(urdf), mimic=True)
-        self.collision_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.COLLISION, package_dirs=dirs)
+        if collide_with_visual:
+            self.visual_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.VISUAL, package_dirs=dirs)
+            self.collision_model = self.visual_model.copy()
+        else:
+            self.collision_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.COLLISION, package_dirs=dirs)
         if visual_is_collision:  # the same meshes at the same places: load them once
             self.visual_model = self.collision_model.copy()
-        else:
+        elif not collide_with_visual:
             self.visual_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.VISUAL, package_dirs=dirs)
         self.data = self.model.createData()
         self.joint_names = tuple(joints)

@@ -3,7 +3,7 @@
 A 5-axis arm with the RV-M1's structure (pan, shoulder lift, elbow flex,
 wrist flex, wrist roll) and a one-jaw gripper: a fixed jaw on the gripper
 body and a moving jaw on the ``gripper`` joint. Its closed-form IK is
-``vrs_nb.robots.so101_kinematics``. The URDF, meshes and limits are the
+``vrs_nb.robots.so_arm_kinematics`` (shared with the SO-100). The URDF, meshes and limits are the
 package's (``so_arm_description/urdf/so101.urdf``); the model is shifted so
 the pan axis stands on the station origin, as the RV-M1's waist does.
 
@@ -12,38 +12,47 @@ travel on the moving jaw from its closed limit (-10 deg):
 ``opening = r (angle - lower)``, ``r`` the tool point's distance from the jaw
 axis (read off the model, 80 mm). Gripping is by contact of the real jaw
 meshes (``vrs_nb.grasp_jaw``). The tool point poses refer to is
-``JAW_CENTRE_MM`` off the fixed jaw towards the moving one, so a block
-centred under it fits between the open jaws.
+``jaw_centre_mm`` (10 mm) off the fixed jaw towards the moving one, so a
+block centred under it fits between the open jaws. ``SOArm`` is what the
+SO-101 and the SO-100 (``vrs_nb.robots.so100``) share.
 
 No device output: ``vrs send`` / ``vrs bas`` write RV-M1 programs only.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 import pinocchio as pin
 
 from ..pose import Pose
-from ..units import m_to_mm
+from ..units import deg_to_rad, m_to_mm, mm_to_m
 from .base import URDFRobot, shift_base
 from .erd import example_robot_data_share
-from .so101_kinematics import SO101Kinematics
+from .so_arm_kinematics import SOArmKinematics
 
 JOINTS = ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll")
-URDF_TOOL = "gripper_frame_link"  # the URDF's tool frame: on the fixed jaw's inner face, near its tip
-TOOL_FRAME = "jaw_centre"  # ours: JAW_CENTRE_MM out from the fixed jaw, so the jaws straddle it
-JAW_CENTRE_MM = 10.0
+TOOL_FRAME = "jaw_centre"  # the tool point poses refer to: between the jaws, so they straddle it
 JAW_JOINT = "gripper"
-HOME_MM = (160.0, 0.0, 60.0)  # home: the hand straight down over the table
 OPEN_DEG = 40.0  # the task compiler's "fully open": enough for a 30 mm block, not the URDF's 100 deg swing
 
 
-class SO101(URDFRobot):
-    """The SO-101 arm and its jaw gripper."""
+class SOArm(URDFRobot, ABC):
+    """An SO-ARM (SO-100, SO-101) from example-robot-data and its jaw gripper.
 
-    name = "so101"
-    urdf_name = "so101.urdf"
-    jaw_link = "moving_jaw_so101_v1_link"
+    A subclass names its URDF, its jaw links, where on the fixed jaw the jaws
+    meet (``_pad``: on its inner face near the tip; x into the jaw, z the
+    approach) and how far out from there the tool point sits (``jaw_centre_mm``).
+    """
+
+    urdf_name = ""
+    fixed_jaw_link = ""
+    jaw_link = ""
+    hand_link = ""  # the frame a gripped object rides on (on the roll joint)
+    jaw_centre_mm = 0.0  # the tool point's distance out from the fixed jaw's inner face [mm]
+    home_mm = (0.0, 0.0, 0.0)  # home: the tool point there, the hand straight down
+    collide_with_visual = False  # the URDF lacks collision meshes of some links: the visual ones collide
     gripper_kind = "jaw"  # gripping by contact: vrs_nb.grasp_jaw
     collision_threads = 1  # sweeps in one thread: copying its meshes for a thread pool costs more
     task_clearance_mm = 15.0  # the task compiler's clearance over objects (the RV-M1's 40 mm is out of reach)
@@ -54,25 +63,30 @@ class SO101(URDFRobot):
         model = pin.buildModelFromUrdf(str(urdf), mimic=True)  # no meshes: just the jaw's geometry
         jaw = model.getJointId(JAW_JOINT)
         lower = model.lowerPositionLimit[model.idx_qs[jaw]]
-        radius = self._jaw_radius_mm(model, jaw)
-        super().__init__(urdf, [share], JOINTS, URDF_TOOL,
+        radius = self._jaw_radius_mm(model, jaw, *self._pad(model))
+        super().__init__(urdf, [share], JOINTS, JOINTS[4],
                          finger_joints={JAW_JOINT: (1.0 / radius, lower)},
-                         gripper_range=(0.0, radius * (np.radians(OPEN_DEG) - lower)),
-                         finger_links=("gripper_link", self.jaw_link), hand_joint="wrist_roll",
-                         hand_frame="gripper_link", visual_is_collision=True)
-        urdf_tool = self.model.frames[self.tool_frame_id]
-        centre = urdf_tool.placement * pin.SE3(np.eye(3), np.array([-JAW_CENTRE_MM / 1000.0, 0.0, 0.0]))
-        self.tool_frame_id = self.model.addFrame(pin.Frame(TOOL_FRAME, urdf_tool.parentJoint, urdf_tool.parentFrame,
-                                                           centre, pin.FrameType.OP_FRAME))
+                         gripper_range=(0.0, radius * (deg_to_rad(OPEN_DEG) - lower)),
+                         finger_links=(self.fixed_jaw_link, self.jaw_link), hand_joint="wrist_roll",
+                         hand_frame=self.hand_link, visual_is_collision=not self.collide_with_visual,
+                         collide_with_visual=self.collide_with_visual)
+        joint, pad = self._pad(self.model)
+        centre = pad * pin.SE3(np.eye(3), np.array([-mm_to_m(self.jaw_centre_mm), 0.0, 0.0]))
+        self.tool_frame_id = self.model.addFrame(pin.Frame(TOOL_FRAME, joint, self.model.getFrameId(
+            self.model.names[joint], pin.FrameType.JOINT), centre, pin.FrameType.OP_FRAME))
         pan = self.model.jointPlacements[self.model.getJointId(JOINTS[0])].translation
         shift_base(self.model, (self.collision_model, self.visual_model), (pan[0], pan[1], 0.0))
         self.data = self.model.createData()
-        self.kinematics = SO101Kinematics(self.model, JOINTS, TOOL_FRAME)
+        self.kinematics = SOArmKinematics(self.model, JOINTS, TOOL_FRAME)
         self.finger_ratio = self._jaw_reach_mm(jaw) / radius  # jaw mesh travel per mm of opening
         self.roll_offset_deg = self.kinematics._roll0  # pose roll at roll joint 0 (the task compiler's roll)
         self.roll_sign = self.kinematics._roll_sign
-        self.home = self.kinematics.ik(Pose(HOME_MM[0], HOME_MM[1], HOME_MM[2], -90.0, self.kinematics.fk(
-            np.zeros(5)).roll))[0]
+        x, y, z = self.home_mm
+        self.home = self.kinematics.ik(Pose(x, y, z, -90.0, self.kinematics.fk(np.zeros(5)).roll))[0]
+
+    @abstractmethod
+    def _pad(self, model: pin.Model) -> tuple[int, pin.SE3]:
+        """(joint, placement in its frame [m]) of the point on the fixed jaw's inner face the jaws meet at."""
 
     def _jaw_reach_mm(self, jaw: int) -> float:
         """Farthest point [mm] of the moving jaw's mesh from the jaw axis."""
@@ -86,10 +100,29 @@ class SO101(URDFRobot):
         return float(m_to_mm(far))
 
     @staticmethod
-    def _jaw_radius_mm(model: pin.Model, jaw: int) -> float:
-        """Distance [mm] from the jaw axis to the tool point."""
+    def _jaw_radius_mm(model: pin.Model, jaw: int, joint: int, pad: pin.SE3) -> float:
+        """Distance [mm] from the jaw axis to the pad point on the fixed jaw."""
         data = model.createData()
         pin.framesForwardKinematics(model, data, pin.neutral(model))
         axis_at, axis = data.oMi[jaw].translation, data.oMi[jaw].rotation[:, 2]
-        tool = data.oMf[model.getFrameId(URDF_TOOL)].translation - axis_at
+        tool = data.oMi[joint].act(pad.translation) - axis_at
         return float(m_to_mm(np.linalg.norm(tool - (tool @ axis) * axis)))
+
+
+URDF_TOOL = "gripper_frame_link"  # the SO-101 URDF's tool frame: on the fixed jaw's inner face, near its tip
+
+
+class SO101(SOArm):
+    """The SO-101 arm and its jaw gripper."""
+
+    name = "so101"
+    urdf_name = "so101.urdf"
+    fixed_jaw_link = "gripper_link"
+    jaw_link = "moving_jaw_so101_v1_link"
+    hand_link = "gripper_link"
+    jaw_centre_mm = 10.0
+    home_mm = (160.0, 0.0, 60.0)  # the hand straight down over the table
+
+    def _pad(self, model: pin.Model) -> tuple[int, pin.SE3]:
+        frame = model.frames[model.getFrameId(URDF_TOOL)]  # the URDF's tool frame is on the pad
+        return frame.parentJoint, frame.placement

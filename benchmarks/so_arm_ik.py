@@ -1,12 +1,13 @@
-"""The SO-101's closed-form IK against its numeric IK on 10,000 random configurations (issue 12).
+"""The SO-ARMs' closed-form IK against the numeric IK on 10,000 random configurations (issue 12).
 
-For each random in-limit configuration: the closed-form IK of its FK pose
-must return that configuration (every branch is enumerated), and damped
-least squares (``vrs_nb.numeric_ik``) from a random start onto the same tool
-frame must, when it converges, land on one of the closed-form branches.
-Prints the misses (goal: none) and the time per solve of each.
+For each arm (SO-101, SO-100) and each random in-limit configuration: the
+closed-form IK of its FK pose must return that configuration (every branch
+is enumerated), and damped least squares (``vrs_nb.numeric_ik``) from a
+random start onto the same tool frame must, when it converges, land on one
+of the closed-form branches. Prints the misses (goal: none) and the time per
+solve of each.
 
-    python benchmarks/so101_ik.py [N]
+    python benchmarks/so_arm_ik.py [N] [ARM ...]     (default: 10000 so101 so100)
 """
 
 from __future__ import annotations
@@ -22,12 +23,13 @@ from vrs_nb.robots import load_robot
 from vrs_nb.units import mm_to_m
 
 
-def main(n: int = 10_000) -> int:
-    robot = load_robot("so101")
+def bench(name: str, n: int) -> bool:
+    """Print one arm's figures; True when neither IK missed."""
+    robot = load_robot(name)
     kin, model = robot.kinematics, robot.model
     data = model.createData()
     lower, upper = robot.limits
-    arm = [model.idx_qs[model.getJointId(name)] for name in robot.joint_names]
+    arm = [model.idx_qs[model.getJointId(joint)] for joint in robot.joint_names]
     rng = np.random.default_rng(2026)
     closed_miss = numeric_miss = converged = 0
     closed_time = numeric_time = 0.0
@@ -49,12 +51,17 @@ def main(n: int = 10_000) -> int:
             numeric = result.q[arm]
             if min(np.abs(b - numeric).max() for b in kin.ik(kin.fk(numeric))) > 1e-6:
                 numeric_miss += 1
-    print(f"{n} configurations")
-    print(f"closed form: {closed_miss} misses, {1e6 * closed_time / n:.0f} us per solve (all branches)")
-    print(f"numeric IK: converged {converged}, {numeric_miss} solutions the closed form lacks, "
+    print(f"{name}: {n} configurations")
+    print(f"  closed form: {closed_miss} misses, {1e6 * closed_time / n:.0f} us per solve (all branches)")
+    print(f"  numeric IK: converged {converged}, {numeric_miss} solutions the closed form lacks, "
           f"{1e3 * numeric_time / n:.2f} ms per solve")
-    return 0 if closed_miss == numeric_miss == 0 else 1
+    return closed_miss == numeric_miss == 0
+
+
+def main(n: int = 10_000, arms=("so101", "so100")) -> int:
+    return 0 if all([bench(name, n) for name in arms]) else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main(int(sys.argv[1]) if len(sys.argv) > 1 else 10_000))
+    args = sys.argv[1:]
+    sys.exit(main(int(args[0]) if args else 10_000, tuple(args[1:]) or ("so101", "so100")))
