@@ -1,7 +1,8 @@
-"""The robots package: the SO-101's closed-form IK against FK and the numeric IK."""
+"""The robots package: the SO-ARMs' (SO-101, SO-100) closed-form IK against FK, the numeric IK and their meshes."""
 
 from __future__ import annotations
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -10,7 +11,7 @@ from vrs_nb.exceptions import Unreachable, VRSError
 from vrs_nb.numeric_ik import solve_dls
 from vrs_nb.pose import Pose
 from vrs_nb.robots import load_robot
-from vrs_nb.units import mm_to_m
+from vrs_nb.units import m_to_mm, mm_to_m
 
 
 @pytest.fixture(scope="module")
@@ -113,16 +114,14 @@ def test_so100_numeric_ik_finds_nothing_the_closed_form_misses(so100):
 
 def _mesh_distance_mm(robot, link: str, q, opening_mm: float, point_mm) -> float:
     """Distance [mm] from a point to the meshes of one link."""
-    import coal
-
     data = robot.model.createData()
     pin.framesForwardKinematics(robot.model, data, robot.configuration(q, opening_mm))
     gd = pin.GeometryData(robot.collision_model)
     pin.updateGeometryPlacements(robot.model, data, robot.collision_model, gd)
     dot = coal.Sphere(1e-9)
     at = coal.Transform3s(np.eye(3), mm_to_m(np.asarray(point_mm, dtype=float)))
-    return min(1000.0 * coal.distance(g.geometry, coal.Transform3s(gd.oMg[k]), dot, at,
-                                      coal.DistanceRequest(), coal.DistanceResult())
+    return min(m_to_mm(coal.distance(g.geometry, coal.Transform3s(gd.oMg[k]), dot, at,
+                                      coal.DistanceRequest(), coal.DistanceResult()))
                for k, g in enumerate(robot.collision_model.geometryObjects)
                if robot.model.frames[g.parentFrame].name == link)
 

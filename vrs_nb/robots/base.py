@@ -60,15 +60,13 @@ class URDFRobot(ArmJoints):
         self.urdf_path = Path(urdf)
         dirs = [str(p) for p in package_dirs]
         self.model = pin.buildModelFromUrdf(str(urdf), mimic=True)
-        if collide_with_visual:
+        if collide_with_visual:  # the same meshes at the same places: load them once
             self.visual_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.VISUAL, package_dirs=dirs)
             self.collision_model = self.visual_model.copy()
         else:
             self.collision_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.COLLISION, package_dirs=dirs)
-        if visual_is_collision:  # the same meshes at the same places: load them once
-            self.visual_model = self.collision_model.copy()
-        elif not collide_with_visual:
-            self.visual_model = pin.buildGeomFromUrdf(self.model, str(urdf), pin.VISUAL, package_dirs=dirs)
+            self.visual_model = (self.collision_model.copy() if visual_is_collision else  # loaded once
+                                 pin.buildGeomFromUrdf(self.model, str(urdf), pin.VISUAL, package_dirs=dirs))
         self.data = self.model.createData()
         self.joint_names = tuple(joints)
         self.tool_frame_id = self.model.getFrameId(tool_frame)

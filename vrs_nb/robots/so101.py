@@ -68,7 +68,7 @@ class SOArm(URDFRobot, ABC):
                          finger_joints={JAW_JOINT: (1.0 / radius, lower)},
                          gripper_range=(0.0, radius * (deg_to_rad(OPEN_DEG) - lower)),
                          finger_links=(self.fixed_jaw_link, self.jaw_link), hand_joint="wrist_roll",
-                         hand_frame=self.hand_link, visual_is_collision=not self.collide_with_visual,
+                         hand_frame=self.hand_link, visual_is_collision=True,
                          collide_with_visual=self.collide_with_visual)
         joint, pad = self._pad(self.model)
         centre = pad * pin.SE3(np.eye(3), np.array([-mm_to_m(self.jaw_centre_mm), 0.0, 0.0]))
