@@ -40,6 +40,8 @@ ARMS = [
                               "wrist_2_joint", "wrist_3_joint"), "shoulder_lift_joint"),
     Arm("so101_blocks", "so101", ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"),
         "shoulder_pan"),
+    Arm("so100_blocks", "so100", ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll"),
+        "shoulder_pan"),
 ]
 
 # the labels of every ToggleButtons group on the page, group by group
