@@ -63,7 +63,7 @@ def grasp(world: CollisionWorld, q, max_opening_mm: float | None = None) -> Gras
     opening, where the fingers stop, and how the object is centred.
     """
     robot = world.robot
-    if getattr(robot, "gripper_kind", "fingers") == "jaw":  # a one-jaw gripper (vrs_nb.robots.so101)
+    if getattr(robot, "gripper_kind", "fingers") == "jaw":  # a one-jaw gripper (the SO-ARMs: vrs_nb.robots.so101)
         from .grasp_jaw import grasp_jaw
 
         return grasp_jaw(world, q, max_opening_mm)

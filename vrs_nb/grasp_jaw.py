@@ -1,4 +1,4 @@
-"""Gripping by contact with a one-jaw gripper (the SO-101's): a moving jaw closes on a fixed one.
+"""Gripping by contact with a one-jaw gripper (the SO-101's, the SO-100's): a moving jaw closes on a fixed one.
 
 The RV-M1's two fingers close together (``vrs_nb.grasp``); the SO-101 has a
 fixed jaw on the gripper body and a jaw on a revolute joint. Closing on an

@@ -206,7 +206,7 @@ class RoutedState(_State):
 
     def roll_for(self, closing_yaw: float, x: float, y: float, period: float = 180.0) -> float:
         """As ``_State.roll_for``, for an arm whose pose roll is its roll joint offset (``roll_offset_deg``,
-        ``roll_sign``: the SO-101's); the RV-M1's pose roll is its roll joint."""
+        ``roll_sign``: the SO-101's and SO-100's, facing); the RV-M1's pose roll is its roll joint."""
         if getattr(self.robot, "free_roll", False):  # no roll joint (the Panda): any roll, nearest the current
             return self._free_roll_for(closing_yaw, x, y, period)
         offset, sign = getattr(self.robot, "roll_offset_deg", 0.0), getattr(self.robot, "roll_sign", 1.0)

@@ -20,7 +20,7 @@ column per arm joint, named ``J1`` .. ``Jn`` in the robot's ``joint_names``
 order, in place of the five named joint columns, e.g. for the Panda
 ``POINT VEL ACC J1 J2 J3 J4 J5 J6 J7 GRIPPER``; everything else (numbers,
 decimals, the MOTION column, the checks) is the same. A five-joint arm (the
-RV-M1, the SO-101 with its joints in chain order) keeps the thesis header, so
+RV-M1, the SO-101 and SO-100 with their joints in chain order) keeps the thesis header, so
 an RV-M1 file is unchanged. The reading robot fixes which header is expected.
 
 Extension for via points and straight lines: an optional tenth column
