@@ -26,10 +26,6 @@ PACKAGE = Path(vrs_nb.__file__).parent
 # file (relative to vrs_nb/) -> why it may convert directly
 EXCLUDED = {
     "units.py": "the one place conversions are written",
-    # Being rewritten for the SO-100 (which shares their code) when this test was written, by work
-    # that moves them onto units.py; drop an entry once its file passes (or is gone).
-    "robots/so101.py": "SO-101/SO-100 rewrite under way",
-    "robots/so101_kinematics.py": "SO-101/SO-100 rewrite under way",
 }
 CONVERTING_NAMES = {"radians", "degrees", "deg2rad", "rad2deg", "MM_PER_M"}
 RATIOS = {1000.0, 0.001}  # mm per m, m per mm
