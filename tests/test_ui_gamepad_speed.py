@@ -14,7 +14,7 @@ from widget_finder import find
 def test_the_gamepad_slider_sets_the_tool_speed_in_mm_per_s(app):
     session = app.session
     session.follow(session.robot.ik(Pose(250.0, 0.0, 150.0, -90.0, 0.0), near=session.q)[0], session.gripper)
-    slider = find(app.widget, "gamepad", kind=widgets.FloatSlider)  # under the tabs, whatever tab is shown
+    slider = find(app.path_panel.widget, "gamepad", kind=widgets.FloatSlider)  # beside the steps box
     assert slider.readout and slider.value == 40.0 and "[mm/s]" in slider.tooltip
     seen = []
     app.input.observe(lambda change: seen.append(change["new"]), names="pad_mm_per_s")

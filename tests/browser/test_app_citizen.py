@@ -164,6 +164,13 @@ def test_keyboard_jogging_and_the_key_map(lab):
 
 def test_a_gamepad_drives_the_cartesian_jog(lab):
     page = lab.page
+    lab.tab("path")
+    slider = page.locator(".widget-slider", has_text="gamepad").first  # beside the steps box, its value shown
+    assert slider.is_visible() and slider.locator(".widget-readout").inner_text().strip() == "40"
+    lab.lab_page.execute("app.input.pad_mm_per_s = 80.0")
+    page.wait_for_function("() => [...document.querySelectorAll('.widget-slider .widget-readout')]"
+                           ".some((r) => r.textContent.trim() === '80')", timeout=30_000)
+    lab.lab_page.execute("app.input.pad_mm_per_s = 40.0")
     lab.lab_page.execute("from vrs_nb import Pose\n"
                          "app.session.jogger.go_to(app.session.robot.ik(Pose(250, 0, 150, -90, 0),"
                          " near=app.session.jogger.q)[0]); app.session._sync()")

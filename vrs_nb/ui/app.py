@@ -91,7 +91,7 @@ class VRS:
         for button, jog in [*self.path_panel.jog_buttons, *pendant_jogs]:
             self.input.holdable(button, jog)
         self.toolbar = self._toolbar()
-        panels = widgets.VBox([self.toolbar, self.tabs, self.input.widget], layout=widgets.Layout(
+        panels = widgets.VBox([self.toolbar, self.tabs], layout=widgets.Layout(
             width=PANEL_WIDTH if beside else "100%", flex="0 0 auto"))
         panels.add_class("vrs-app-panels")
         view_box = widgets.Box([self.view], layout=widgets.Layout(flex="1 1 auto", min_width="420px"))

@@ -13,7 +13,7 @@ and answers each so the browser sends the next only then.
   message line says which). All ticks of one hold are one undo step.
 - A gamepad (the 6-DOF "spaceball" of §4.2.2 is today a 3D mouse the browser
   shows as a gamepad) drives the Cartesian jog: X, Y, Z at up to
-  ``pad_mm_per_s`` [mm/s] (the "gamepad" slider under the app's tabs, default
+  ``pad_mm_per_s`` [mm/s] (the path panel's "gamepad" slider, default
   ``PAD_MM_PER_S``) and pitch, roll at ``PAD_DEG_PER_S`` [deg/s] scaled alike, at
   full deflection; the browser applies the dead zone. Buttons 0, 1, 2: close,
   open, START/END.
@@ -61,7 +61,7 @@ class JogInput(traitlets.HasTraits):
         fine: whether key jogs take the fine steps.
         pad_mm_per_s: the gamepad's tool speed at full deflection [mm/s] (a trait; pitch and
             roll turn at ``PAD_DEG_PER_S`` times ``pad_mm_per_s / PAD_MM_PER_S``).
-        pad_slider: the slider that sets it, its value shown in mm/s; widget: the slider's row.
+        pad_slider: the slider that sets it (the path panel's ``pad_speed``, beside the steps box).
     """
 
     pad_mm_per_s = traitlets.Float(PAD_MM_PER_S)
@@ -79,15 +79,8 @@ class JogInput(traitlets.HasTraits):
         self.app = app
         self.session = app.session
         self.fine = False
-        lo, hi = PAD_MM_PER_S_RANGE
-        self.pad_slider = widgets.FloatSlider(
-            value=self.pad_mm_per_s, min=lo, max=hi, step=1.0, description="gamepad",
-            tooltip="tool speed of the gamepad / 3D mouse jog at full deflection [mm/s]",
-            readout=True, readout_format=".0f", continuous_update=False,
-            style={"description_width": "64px"}, layout=widgets.Layout(width="300px"))
+        self.pad_slider = app.path_panel.pad_speed
         widgets.link((self, "pad_mm_per_s"), (self.pad_slider, "value"))
-        self.widget = widgets.HBox([self.pad_slider, widgets.Label("mm/s")],
-                                   layout=widgets.Layout(align_items="center"))
         self._holds: dict[str, Callable[[int], object]] = {}
         self._hold_times: dict[str, float] = {}
         self._last_pad: float | None = None

@@ -9,7 +9,9 @@ tool 25 mm, stopping early at a joint limit, the reach or (with intersection
 detection on) a collision, whose reason appears on the message line.
 START/END records the pose as a control point (VEL, ACC, via, straight
 line); DELETE POINTS forgets the program; COMPUTE plans the 30 fps path.
-The path and the numbered control points can be shown in the 3D view.
+The path and the numbered control points can be shown in the 3D view. The
+"gamepad" slider beside the steps box is the gamepad / 3D mouse jog's tool
+speed [mm/s] (the app's ``JogInput.pad_mm_per_s``).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import pinocchio as pin
 
 from ..task import TaughtPoint
 from .controls import WIDE_BUTTON, Actions, StatusLine, label, row, stepper, steps_input, title
+from .jog_input import PAD_MM_PER_S, PAD_MM_PER_S_RANGE
 
 JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
 # The thesis's links (§4.2.2.1) and the joint each one turns about.
@@ -41,7 +44,8 @@ class PathPanel:
 
     Attributes:
         widget: the panel (an ipywidgets box).
-        joint: joint picker (waist .. roll); axis: X / Y / Z picker; steps: steps per click.
+        joint: joint picker (waist .. roll); axis: X / Y / Z picker; steps: steps per click;
+        pad_speed: the gamepad jog's tool speed slider [mm/s], its value shown.
         vel, acc, via, straight: options of the next START/END point.
         path_display, point_display: toggles of the path trace and the numbered control points.
     """
@@ -50,6 +54,11 @@ class PathPanel:
         self.session, self.scene = session, scene
         act = self.actions = Actions(session)
         self.steps = steps_input("steps taken by one click (the thesis's continuous jog)")
+        self.pad_speed = widgets.FloatSlider(
+            value=PAD_MM_PER_S, min=PAD_MM_PER_S_RANGE[0], max=PAD_MM_PER_S_RANGE[1], step=1.0,
+            description="gamepad", tooltip="tool speed of the gamepad / 3D mouse jog at full deflection [mm/s]",
+            readout=True, readout_format=".0f", continuous_update=False,
+            style={"description_width": "62px"}, layout=widgets.Layout(width="215px"))
 
         joints = tuple(session.robot.joint_names)  # the robot's own joints (another arm: vrs_nb.robots)
         self._link_joints = LINK_JOINTS if joints == JOINTS else _link_joints(session.robot)
@@ -117,7 +126,7 @@ class PathPanel:
         self.widget = widgets.VBox([
             title("forward kinematics"), self.joint, rotate,
             title("inverse kinematics"), row(label("axis"), self.axis), translate, pitch, roll,
-            row(self.steps), poses,
+            row(self.steps, self.pad_speed, widgets.Label("mm/s")), poses,
             title("path definition"), row(record, self.vel, self.acc, self.via, self.straight), program,
             self.program_size, row(self.path_display, self.point_display), row(self.detection, self.information),
             self.info, self.status.widget,
