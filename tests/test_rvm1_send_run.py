@@ -5,6 +5,9 @@ emulator's pty (``PtyServer``), as a real robot's serial port."""
 
 from __future__ import annotations
 
+import _thread
+import signal
+import threading
 import time
 
 import pytest
@@ -134,3 +137,34 @@ def test_realtime_replies_come_as_their_lines_run(robot):
     # lower bounds only: a reply never comes before its line has run (a loaded machine is only slower)
     first, second = (arrived[sent.index(item)] - sent_at[0] for item in replies)
     assert first >= due[0] - 0.05 and second >= due[1] - 0.05 and due[1] > due[0] + 0.5
+
+
+def test_ctrl_c_while_the_stored_program_runs_waits_for_it_and_reports_where_it_ended(tmp_path, capsys, robot):
+    path = tmp_path / "stored.prg"
+    path.write_text(STORED)
+
+    class InterruptAtRun(VirtualController):  # the user presses Ctrl-C as RN arrives; RN runs once it struck
+        taken = threading.Event()
+
+        def receive(self, text):
+            if text == "RN" and not self.taken.is_set():
+                _thread.interrupt_main(signal.SIGINT)
+                self.taken.wait(60)
+            return super().receive(text)
+
+    controller = InterruptAtRun(robot)
+
+    def ctrl_c(signum, frame):
+        controller.taken.set()
+        raise KeyboardInterrupt
+
+    before = signal.signal(signal.SIGINT, ctrl_c)
+    try:
+        with PtyServer(controller) as server:
+            assert main(["send", str(path), "--run", "--port", server.device, "--timeout", "30"]) == 130
+    finally:
+        signal.signal(signal.SIGINT, before)
+    err = capsys.readouterr().err
+    # the program's four replies are read and dropped, then ER and WH: it ended at position 2 (PD 2)
+    assert f"the last command sent was RN (finished); the controller reports ER 0, WH {FAR}" in err
+    assert controller.received[-3:] == ["RN", "ER", "WH"]
