@@ -168,3 +168,12 @@ def test_ctrl_c_while_the_stored_program_runs_waits_for_it_and_reports_where_it_
     # the program's four replies are read and dropped, then ER and WH: it ended at position 2 (PD 2)
     assert f"the last command sent was RN (finished); the controller reports ER 0, WH {FAR}" in err
     assert controller.received[-3:] == ["RN", "ER", "WH"]
+
+
+def test_direct_queries_answer_in_their_own_formats(robot):
+    # before, every query's reply was read as a pose: CR, WT and DR in a plain program failed as "garbled"
+    program = parse_program("SC 1, 5\nCR 1\nWT\nDR\n")
+    with PtyServer(VirtualController(robot)) as server, Link(server.device, SerialSettings(timeout=5.0)) as link:
+        sent = link.send_program(rehearse(program, robot))
+    # counter 1 set to 5; the URDF's tool length 107 mm; the register is 0 at power-on
+    assert [item.reply for item in sent] == [None, "5", "+107.0", "0"]
