@@ -1,8 +1,12 @@
-"""Numeric inverse kinematics: damped least squares on Pinocchio.
+"""Numeric inverse kinematics: damped least squares on Pinocchio, written once.
 
-The RV-M1 has a closed form (``vrs_nb.kinematics``); this solver is the
-reference it is benchmarked against, and the IK for other arms (e.g. those of
-example-robot-data) that have none. It works on any Pinocchio model and frame.
+The RV-M1 and the SO-101 have closed forms (``vrs_nb.kinematics``,
+``vrs_nb.robots.so101_kinematics``); this solver is the reference they are
+checked and benchmarked against, and the IK of the arms that have none (the
+Panda and the UR5, through ``vrs_nb.robots.pose_ik``). It works on any
+Pinocchio model and frame: on the whole configuration, or on some of its
+joints with the others (fingers, say) held, and it can spend a redundant
+arm's spare freedom on a pull towards a rest posture.
 """
 
 from __future__ import annotations
@@ -25,7 +29,8 @@ class NumericIKResult:
 
 def solve_dls(model: pin.Model, data: pin.Data, frame_id: int, target: pin.SE3, q0: np.ndarray, *,
               tolerance: float = 1e-10, max_iterations: int = 100, damping: float = 1e-8,
-              max_step: float = 1.0, restarts: int = 0, seed: int = 0) -> NumericIKResult:
+              max_step: float = 1.0, restarts: int = 0, seed: int = 0, joints=None, rest=None,
+              null_gain: float = 0.5, null_tolerance: float = 1e-6) -> NumericIKResult:
     """Bring frame ``frame_id`` to ``target`` (SI) by damped least squares from ``q0``.
 
     The error ``e = log6(oMf^-1 target)`` is the 6D twist from the frame to the
@@ -42,17 +47,27 @@ def solve_dls(model: pin.Model, data: pin.Data, frame_id: int, target: pin.SE3, 
         max_step: largest joint change per iteration [rad or m].
         restarts: further attempts from random configurations after a failure.
         seed: random seed of those restarts (solves are reproducible).
+        joints: indices into q of the (one-coordinate) joints that move, the others held at ``q0``;
+            None: every joint.
+        rest: with ``joints``, a posture of those joints [rad]: each step also takes ``null_gain`` of
+            the pull towards it that moves no pose coordinate (the Jacobian's null space), and the
+            solve ends only when less than ``null_tolerance`` [rad] of that pull is left.
     """
-    lower, upper = model.lowerPositionLimit, model.upperPositionLimit
-    result = _solve_from(model, data, frame_id, target, np.array(q0, dtype=float), tolerance, max_iterations,
-                         damping, max_step)
+    if rest is not None and joints is None:
+        raise ValueError("a rest posture needs the joints it is of (joints=...)")
+    q0 = np.array(q0, dtype=float)
+    result = _solve_from(model, data, frame_id, target, q0, tolerance, max_iterations, damping, max_step,
+                         joints, rest, null_gain, null_tolerance)
     rng = np.random.default_rng(seed)
     iterations = result.iterations
     for _ in range(restarts):
         if result.success:
             break
-        attempt = _solve_from(model, data, frame_id, target, rng.uniform(lower, upper), tolerance,
-                              max_iterations, damping, max_step)
+        start = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
+        if joints is not None:
+            start, start[joints] = q0.copy(), start[joints]
+        attempt = _solve_from(model, data, frame_id, target, start, tolerance, max_iterations, damping, max_step,
+                              joints, rest, null_gain, null_tolerance)
         iterations += attempt.iterations
         if attempt.error < result.error:  # keep the closest attempt
             result = attempt
@@ -60,21 +75,37 @@ def solve_dls(model: pin.Model, data: pin.Data, frame_id: int, target: pin.SE3, 
     return result
 
 
-def _solve_from(model, data, frame_id, target, q, tolerance, max_iterations, damping, max_step) -> NumericIKResult:
+def _solve_from(model, data, frame_id, target, q, tolerance, max_iterations, damping, max_step, joints, rest,
+                null_gain, null_tolerance) -> NumericIKResult:
     lower, upper = model.lowerPositionLimit, model.upperPositionLimit
+    if joints is not None:
+        joints = np.asarray(joints)
+        lower, upper = lower[joints], upper[joints]
     norm = np.inf
     for iteration in range(1, max_iterations + 1):
         pin.framesForwardKinematics(model, data, q)
-        current = data.oMf[frame_id]
-        err = pin.log6(current.actInv(target)).vector
+        err = pin.log6(data.oMf[frame_id].actInv(target)).vector
         norm = float(np.linalg.norm(err))
-        if norm < tolerance:
+        if rest is None and norm < tolerance:
             return NumericIKResult(q, True, iteration, norm)
         jac = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL)
-        # the log error's Jacobian is ~ J near the target; this is the classic CLIK step
-        dq = jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(6), err)
+        if joints is not None:
+            jac = jac[:, joints]
+        if rest is None:
+            # the log error's Jacobian is ~ J near the target; this is the classic CLIK step
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(6), err)
+        else:
+            pinv = jac.T @ np.linalg.inv(jac @ jac.T + damping * np.eye(6))
+            pull = (np.eye(len(joints)) - pinv @ jac) @ (rest - q[joints])
+            if norm < tolerance and float(np.max(np.abs(pull))) < null_tolerance:
+                return NumericIKResult(q, True, iteration, norm)
+            dq = pinv @ err + null_gain * pull
         largest = float(np.max(np.abs(dq)))
         if largest > max_step:
             dq *= max_step / largest
-        q = np.clip(pin.integrate(model, q, dq), lower, upper)
+        if joints is None:
+            q = np.clip(pin.integrate(model, q, dq), lower, upper)
+        else:
+            q = q.copy()
+            q[joints] = np.clip(q[joints] + dq, lower, upper)
     return NumericIKResult(q, False, max_iterations, norm)

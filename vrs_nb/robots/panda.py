@@ -2,7 +2,7 @@
 
 A 7-axis arm: one axis more than a hand pose needs, so a pose has a whole
 one-parameter family of configurations (the elbow can swing about the
-shoulder-wrist line). Its IK is numeric (``PandaKinematics``) with a stated
+shoulder-wrist line). Its IK is numeric (``pose_ik.PoseIK`` with ``rest=REST``) with a stated
 preference for that redundant axis: **start from the current configuration
 and, among the configurations reaching the pose, settle on one nearest to the
 rest posture** ``REST`` (Franka's "ready" posture: joints 0, -45, 0, -135, 0,
@@ -48,20 +48,6 @@ FINGER = "panda_finger_joint1"
 OPEN_MM = 80.0
 
 
-class PandaKinematics(PoseIK):
-    """FK and the numeric IK with the rest-posture preference (module docstring, ``pose_ik``)."""
-
-    def __init__(self, robot: "Panda"):
-        super().__init__(robot, preferred=REST, rest=REST, iterations=400)
-
-    def null_pull(self, q) -> np.ndarray:
-        """The part of ``REST - q`` [rad] that moves no pose coordinate (the IK drives it to 0)."""
-        full = self.robot.configuration(q)
-        pin.framesForwardKinematics(self.model, self.data, full)
-        jac = pin.computeFrameJacobian(self.model, self.data, full, self.frame_id, pin.LOCAL)[:, self.robot._arm_idx]
-        return (np.eye(len(q)) - np.linalg.pinv(jac) @ jac) @ (REST - np.asarray(q, dtype=float))
-
-
 class Panda(URDFRobot):
     """The Panda arm and its two fingers."""
 
@@ -80,7 +66,7 @@ class Panda(URDFRobot):
         self.tool_frame_id = self.model.addFrame(pin.Frame(TOOL_FRAME, tcp.parentJoint, tcp.parentFrame, turned,
                                                            pin.FrameType.OP_FRAME))
         self.data = self.model.createData()
-        self.kinematics = PandaKinematics(self)
+        self.kinematics = PoseIK(self, preferred=REST, rest=REST, iterations=400)  # the rest-posture rule
 
     def closing_direction(self, q) -> np.ndarray:
         """The fingers' closing direction (the tool frame's x) in the station frame at ``q`` [rad]."""

@@ -1,11 +1,12 @@
-"""Numeric IK on the VRS's five-number pose for the arms with six or more axes, written once.
+"""Numeric IK on the VRS's five-number pose for the arms with six or more axes.
 
 The Panda and the UR5 have no closed form here: a pose (``vrs_nb.pose``: the
 tool point, pitch and roll of a tool frame whose x axis is the closing
-direction) is reached by damped least squares on the tool frame's 6D error,
-tried from a list of starts — the current configuration, the arm's preferred
-one, then seeded random in-limit configurations — so a task gives the same
-configurations every run and consecutive poses neighbouring ones.
+direction) is reached by damped least squares on the tool frame's 6D error
+(``vrs_nb.numeric_ik`` on the arm joints, the fingers held), tried from a list
+of starts — the current configuration, the arm's preferred one, then seeded
+random in-limit configurations — so a task gives the same configurations
+every run and consecutive poses neighbouring ones.
 
 An arm may name a **rest posture**: then each step also spends the Jacobian's
 null space (the joints' freedom the pose leaves) on a pull towards it, and the
@@ -23,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import Unreachable
+from ..numeric_ik import solve_dls
 from ..pose import Pose, pose_from_transform, transform_from_pose
 from ..units import m_to_mm, mm_to_m
 
@@ -94,27 +96,8 @@ class PoseIK:
 
     def _solve(self, target: pin.SE3, q: np.ndarray) -> tuple[np.ndarray, float]:
         """Damped least squares on the 6D pose error (with the pull to ``rest``): (q, final error)."""
-        model, data, idx = self.model, self.data, self.robot._arm_idx
-        error = math.inf
-        for _ in range(self.iterations):
-            full = self.robot.configuration(q)
-            pin.framesForwardKinematics(model, data, full)
-            err = pin.log6(data.oMf[self.frame_id].actInv(target)).vector
-            error = float(np.linalg.norm(err))
-            if self.rest is None:
-                if error < TOLERANCE:
-                    break
-                jac = pin.computeFrameJacobian(model, data, full, self.frame_id, pin.LOCAL)[:, idx]
-                dq = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(6), err)
-            else:
-                jac = pin.computeFrameJacobian(model, data, full, self.frame_id, pin.LOCAL)[:, idx]
-                pinv = jac.T @ np.linalg.inv(jac @ jac.T + DAMPING * np.eye(6))
-                pull = (np.eye(len(q)) - pinv @ jac) @ (self.rest - q)
-                if error < TOLERANCE and float(np.max(np.abs(pull))) < NULL_TOLERANCE:
-                    break
-                dq = pinv @ err + NULL_GAIN * pull
-            largest = float(np.max(np.abs(dq)))
-            if largest > MAX_STEP:
-                dq *= MAX_STEP / largest
-            q = np.clip(q + dq, self.lower, self.upper)
-        return q, error
+        idx = self.robot._arm_idx
+        result = solve_dls(self.model, self.data, self.frame_id, target, self.robot.configuration(q),
+                           tolerance=TOLERANCE, max_iterations=self.iterations, damping=DAMPING, max_step=MAX_STEP,
+                           joints=idx, rest=self.rest, null_gain=NULL_GAIN, null_tolerance=NULL_TOLERANCE)
+        return result.q[idx], result.error
