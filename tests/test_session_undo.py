@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from vrs_nb import Pose
@@ -135,6 +136,19 @@ def test_ticks_of_one_hold_are_one_undo_step(session):
             session.turn("waist", 1.0, steps=2)
     assert math.degrees(session.q[0]) == pytest.approx(10.0)
     assert len(session.history) == 1
+    session.undo()
+    assert seen(session) == start
+
+
+def test_ticks_given_arrays_are_merged_by_value(session):
+    """A controller follows with numpy joint vectors; one hold's ticks stay one undo step."""
+    start = seen(session)
+    for k in range(1, 4):
+        with session.merging(("hold", 2)):
+            session.follow(np.radians([5.0 * k, 0.0, 0.0, 0.0, 0.0]), 0.0)
+    assert math.degrees(session.q[0]) == pytest.approx(15.0)
+    assert len(session.history) == 1
+    assert session.script(open_session=False).count("session.follow(") == 3  # no steps to add up: 3 lines
     session.undo()
     assert seen(session) == start
 

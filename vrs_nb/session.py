@@ -742,7 +742,7 @@ class Session(traitlets.HasTraits):
         """One line of the script; a repeated jog tick under the same merge key adds its steps to the last line."""
         last = self._calls[-1] if self._calls else None
         if (self._merge is not None and last is not None and last[0] == name and last[3] == self._merge
-                and last[1] == args and "steps" in kwargs and "steps" in last[2]):
+                and _same_arguments(last[1], args) and "steps" in kwargs and "steps" in last[2]):
             self._calls[-1] = (name, args, {**last[2], "steps": last[2]["steps"] + kwargs["steps"]}, self._merge)
             return
         self._calls.append((name, args, dict(kwargs), self._merge))
@@ -756,6 +756,11 @@ class Session(traitlets.HasTraits):
 
 def _key(path: str | Path) -> Path:
     return Path(path).expanduser().resolve()
+
+
+def _same_arguments(a: tuple, b: tuple) -> bool:
+    """Whether two calls' positional arguments would write the same script line (arrays compare by value)."""
+    return [_literal(v) for v in a] == [_literal(v) for v in b]
 
 
 def _literal(value) -> str:
