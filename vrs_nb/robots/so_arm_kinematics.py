@@ -79,7 +79,8 @@ def joint_axis(model: pin.Model, joint: int) -> np.ndarray:
     axis = pin.log3(motion.rotation)
     if np.linalg.norm(motion.translation) > 1e-12 or abs(np.linalg.norm(axis) - 1.0) > 1e-9:
         raise ValueError(f"joint {model.names[joint]!r} is not a revolute joint")
-    return axis
+    axis = np.where(np.abs(axis) < 1e-12, 0.0, axis)  # an URDF axis along x, y or z stays exactly that
+    return axis / np.linalg.norm(axis)
 
 
 def _z_placements(model: pin.Model, ids, tool: pin.SE3) -> tuple[list[pin.SE3], pin.SE3]:
