@@ -22,7 +22,11 @@ horizontal). Every pose is then reachable exactly by some joints, where the
 radial definition of ``vrs_nb.pose`` is not always (the SO-101's plane
 misses the pan axis, and the URDFs round their angles to 1e-4 .. 1e-5 rad):
 the two readings differ by a degree or two in roll, a few micro-radians in
-pitch.
+pitch. With the tool point behind the pan axis (reaching over the back) the
+hand reads mirrored, as ``vrs_nb.pose`` and the RV-M1 read it (pitch
+180 - p, roll + 180): on the SO-100, whose plane holds the pan axis, every
+branch of a pose then puts the tool in the same frame; on the SO-101 the
+back branch's frame is as near as the 18.3 mm offset allows.
 
 Inverse kinematics, every branch:
 
