@@ -126,13 +126,14 @@ def test_grasp_grips_the_block_where_it_stands_and_holds_it(panda):
     assert abs((rad_to_deg(math.atan2(closing[1], closing[0])) + 20.0 + 45.0) % 90.0 - 45.0) < 0.5
 
 
-def test_the_app_frames_the_whole_arm(panda):
+def test_the_app_frames_the_whole_arm_and_sends_it_as_triangles(panda):
     from vrs_nb.ui import VRS
 
     app = VRS(Session.open(workcell_dir("panda_blocks"), robot=panda))
     lo, hi = app.task_area()
     for name, at in panda.joint_positions(panda.home).items():  # every joint of the arm as it starts
         assert np.all(at >= lo) and np.all(at <= hi), (name, at, lo, hi)
+    assert b"_meshfile_object" not in b"".join(app.scene.vis.scene.replay())  # triangles, not .dae files
 
 
 def test_points_file_has_one_column_per_joint(panda, tmp_path):

@@ -126,6 +126,14 @@ def test_grasp_grips_the_block_where_it_stands_and_holds_it(ur5):
     assert abs((rad_to_deg(math.atan2(closing[1], closing[0])) - 30.0 + 45.0) % 90.0 - 45.0) < 0.5
 
 
+def test_the_view_gets_the_loaded_triangles_not_the_dae_files(ur5):
+    # three.js's Collada loader puts the parts of UR's multi-part .dae files in the wrong places
+    from vrs_nb.viewer.scene import VRSScene
+
+    replay = b"".join(VRSScene(ur5).vis.scene.replay())
+    assert b"_meshfile_object" not in replay and b"upper_arm_link" in replay
+
+
 def test_vrs_send_refuses_the_ur5(tmp_path, capsys):
     program = tmp_path / "p.prg"
     program.write_text("NT\n")

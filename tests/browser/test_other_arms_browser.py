@@ -49,9 +49,11 @@ TOGGLE_GROUPS = """() => Array.from(document.querySelectorAll('.widget-toggle-bu
     g => Array.from(g.querySelectorAll('button')).map(b => b.textContent.trim()))"""
 
 
-def joints(lab_page) -> np.ndarray:
-    """The session's joint angles [rad], read in the kernel."""
-    return np.array(json.loads(lab_page.execute("import json; print(json.dumps([float(v) for v in app.session.q]))")))
+def state(lab_page, prepare: str = "") -> tuple[str, np.ndarray]:
+    """The session's robot name and joint angles [rad], read in the kernel (after ``prepare`` ran)."""
+    out = json.loads(lab_page.execute(
+        f"{prepare}\nimport json; print(json.dumps([app.session.robot.name, [float(v) for v in app.session.q]]))"))
+    return out[0], np.array(out[1])
 
 
 def view_picture(lab_page, path) -> np.ndarray:
@@ -68,7 +70,8 @@ def test_app_on_each_other_arm(tmp_path, artifacts):
         for n, arm in enumerate(ARMS):
             if n:
                 lab_page.open_app(arm.workcell)
-            assert lab_page.execute("print(app.session.robot.name)").strip() == arm.robot
+            name, start = state(lab_page, f"app.path_panel.steps.value = {arm.degrees:g}")  # one click: this far
+            assert name == arm.robot
             page.locator("button", has_text=arm.joints[-1]).first.wait_for(timeout=30_000)
             groups = page.evaluate(TOGGLE_GROUPS)
             assert list(arm.joints) in groups, (arm.robot, groups)  # the joint picker: exactly its joints
@@ -76,14 +79,11 @@ def test_app_on_each_other_arm(tmp_path, artifacts):
             lab_page.wait_until_view_has_the_scene()
             before = view_picture(lab_page, artifacts / f"{arm.robot}_before.png")
 
-            start = joints(lab_page)
             k = arm.joints.index(arm.turn)
-            page.locator("button.widget-toggle-button", has_text=arm.turn).first.click()
-            wait_for(lab_page, f"app.path_panel.joint.value == {arm.turn!r}")
-            lab_page.execute(f"app.path_panel.steps.value = {arm.degrees:g}")  # one click turns it this far
-            page.locator('button[title="rotate +1\u00b0"]').first.click()
+            page.locator("button.widget-toggle-button", has_text=arm.turn).first.click()  # pick the joint
+            page.locator('button[title="rotate +1\u00b0"]').first.click()  # and turn it (the kernel: in order)
             wait_for(lab_page, f"abs(app.session.q[{k}] - {float(start[k])!r} - {deg_to_rad(arm.degrees)!r}) < 1e-9")
-            moved = joints(lab_page)
+            _, moved = state(lab_page)
             assert np.delete(moved, k) == pytest.approx(np.delete(start, k), abs=1e-12), arm.robot  # only it
             lab_page.wait_until_view_has_the_scene()  # the turned arm, however slowly it arrives
             after = view_picture(lab_page, artifacts / f"{arm.robot}_after.png")

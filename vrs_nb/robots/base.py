@@ -107,6 +107,22 @@ class URDFRobot(ArmJoints):
         return self.kinematics.ik(pose, near)
 
 
+def draw_loaded_triangles(visual_model: pin.GeometryModel, colors: dict | None = None) -> None:
+    """Have the view draw these visual meshes from the triangles Pinocchio loaded, not from their files.
+
+    meshcat's viewer re-reads a mesh file in the browser: three.js's Collada loader puts the parts
+    of a multi-part .dae file in the wrong places (the UR5's), and parsing a .dae file takes seconds
+    there (the Panda's 10.6 MB; its triangles are 2.5 MB). ``colors``: {link: (r, g, b)} in 0..1,
+    the files' own colours being gone. Only for meshes at scale 1 (the loaded triangles are scaled).
+    """
+    for geometry in visual_model.geometryObjects:
+        if geometry.meshPath and np.allclose(geometry.meshScale, 1.0):
+            geometry.meshPath = ""
+        rgb = (colors or {}).get(geometry.name.rsplit("_", 1)[0])
+        if rgb is not None:
+            geometry.meshColor = np.array([*rgb, 1.0])
+
+
 def shift_base(model: pin.Model, geometry_models, offset_m) -> None:
     """Move the robot so that its first joint's axis passes through the station origin.
 
@@ -125,4 +141,4 @@ def shift_base(model: pin.Model, geometry_models, offset_m) -> None:
             frame.placement = pin.SE3(frame.placement.rotation, frame.placement.translation - offset)
 
 
-__all__ = ["URDFRobot", "shift_base"]
+__all__ = ["URDFRobot", "draw_loaded_triangles", "shift_base"]

@@ -24,6 +24,8 @@ RV-M1's sense: the pose roll is free within what joint 7 allows
 Gripper opening [mm]: the distance between the two finger pads, twice
 ``panda_finger_joint1`` (``panda_finger_joint2`` mimics it), 0..80 mm.
 Gripping is by contact of the two rubber finger tips (``vrs_nb.grasp``).
+The view draws the meshes Pinocchio loaded (``base.draw_loaded_triangles``), in
+``VIEW_COLORS``.
 
 No device output: ``vrs send`` / ``vrs bas`` write RV-M1 programs only.
 """
@@ -36,7 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..units import deg_to_rad, mm_to_m
-from .base import URDFRobot
+from .base import URDFRobot, draw_loaded_triangles
 from .erd import example_robot_data_share
 from .pose_ik import PoseIK
 
@@ -46,6 +48,9 @@ TCP_FRAME = "panda_hand_tcp"  # the URDF's point between the finger tips
 TOOL_FRAME = "panda_tool"  # the TCP turned so x is the closing direction (the VRS's pose convention)
 FINGER = "panda_finger_joint1"
 OPEN_MM = 80.0
+# the view's colours (its .dae files' own are not sent): white links, dark finger tips
+VIEW_COLORS = {**{f"panda_link{k}": (0.93, 0.93, 0.93) for k in range(8)}, "panda_hand": (0.93, 0.93, 0.93),
+               "panda_leftfinger": (0.25, 0.25, 0.25), "panda_rightfinger": (0.25, 0.25, 0.25)}
 
 
 class Panda(URDFRobot):
@@ -65,6 +70,7 @@ class Panda(URDFRobot):
         turned = tcp.placement * pin.SE3(pin.utils.rotate("z", math.pi / 2), np.zeros(3))  # x: hand y (closing)
         self.tool_frame_id = self.model.addFrame(pin.Frame(TOOL_FRAME, tcp.parentJoint, tcp.parentFrame, turned,
                                                            pin.FrameType.OP_FRAME))
+        draw_loaded_triangles(self.visual_model, VIEW_COLORS)  # 2.5 MB to the view, not 10.6 MB of .dae
         self.data = self.model.createData()
         self.kinematics = PoseIK(self, preferred=REST, rest=REST, iterations=400)  # the rest-posture rule
 

@@ -27,9 +27,10 @@ wrist on the same side; from ``HOME`` (hand down, elbow up) the task poses
 in front of the arm come out elbow up, wrist not flipped.
 
 The view draws the visual meshes as Pinocchio loaded them (triangles), not
-from their .dae files: three.js's Collada loader (meshcat's viewer) puts the
-parts of these multi-part files in the wrong places (seen in the browser
-test's screenshots: the tube of the upper arm apart from its end caps).
+from their .dae files (``base.draw_loaded_triangles``): three.js's Collada
+loader (meshcat's viewer) puts the parts of these multi-part files in the
+wrong places (seen in the browser test's screenshots: the tube of the upper
+arm apart from its end caps).
 
 The hand has a roll joint (``wrist_3``), but the pose roll is left free
 (``free_roll``): the task compiler picks the roll nearest the current one.
@@ -47,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from ..units import mm_to_m
-from .base import URDFRobot
+from .base import URDFRobot, draw_loaded_triangles
 from .erd import example_robot_data_share
 from .pose_ik import PoseIK
 
@@ -108,8 +109,7 @@ class UR5(URDFRobot):
                              gripper_range=(0.0, OPEN_MM), finger_links=FINGERS,
                              hand_joint="wrist_3_joint", hand_frame="tool0", home=HOME)
         self.urdf_path = source  # the file it came from (the rewritten copy is gone)
-        for geometry in self.visual_model.geometryObjects:
-            geometry.meshPath = ""  # the view draws the loaded triangles (module docstring)
+        draw_loaded_triangles(self.visual_model)  # not its .dae files (module docstring)
         self.kinematics = PoseIK(self, preferred=HOME)  # no rest posture: it stays on the start's branch
 
     def closing_direction(self, q) -> np.ndarray:
