@@ -275,9 +275,8 @@ class _Layout:
             centre = g.placement.act(np.asarray(geometry.aabb_center))
             radius[g.parentJoint] = max(radius[g.parentJoint], np.linalg.norm(centre) + geometry.aabb_radius)
         offset = np.array([np.linalg.norm(p.translation) for p in model.jointPlacements])
-        for j in range(1, model.njoints):  # a finger can slide out by half the full opening
-            if model.names[j] in world.finger_links:
-                offset[j] += mm_to_m(world.robot.gripper_range[1] / 2.0)
+        for j in _sliding_finger_joints(model, world):  # a finger slides out by its share of the full opening
+            offset[j] += mm_to_m(world.robot.gripper_range[1] * world.finger_ratio)
         reach = np.zeros(model.njoints)
         for k in range(1, model.njoints):  # walk up from every body to every joint above it
             d, j = radius[k], k
@@ -327,6 +326,19 @@ class _Layout:
             return np.array([self.collides(full) for full in full_qs], dtype=bool)
         return np.asarray(pin.computeCollisionsInParallel(
             world.threads, self.pool(), np.ascontiguousarray(full_qs.T), True), dtype=bool)
+
+
+def _sliding_finger_joints(model: pin.Model, world: "CollisionWorld") -> set[int]:
+    """The joints carrying a finger link that move it by sliding (prismatic, or mimicking one).
+
+    A jaw that turns (the SO-ARMs') is left out: the radius of its body about its
+    own joint already bounds where it can swing.
+    """
+    body = pin.FrameType.BODY
+    joints = {model.frames[model.getFrameId(link, body)].parentJoint for link in world.finger_links
+              if model.existFrame(link, body)}
+    return {j for j in joints if j not in world.arm_joint_ids
+            and not model.joints[j].shortname().startswith("JointModelR")}
 
 
 class CollisionWorld:
