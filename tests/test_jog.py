@@ -28,6 +28,16 @@ def test_starts_at_home_and_reports_the_information_line(robot):
     assert line.endswith("gripper 0.0 mm")
 
 
+def test_information_line_shows_no_minus_zero(robot):
+    jog = Jogger(robot)
+    q = np.array(robot.home, dtype=float)
+    q[0] = -1e-12  # the waist a hair negative: x is -6e-10 mm
+    jog.go_to(q, 0.0)
+    line = jog.info_line()
+    assert "x 0.0  y 589.0" in line and "waist 0.00 " in line
+    assert "-0.0" not in line
+
+
 @pytest.mark.parametrize("step, steps, expected_deg", [(1.0, 3, 3.0), (-1.0, 2, -2.0), (0.01, 100, 1.0),
                                                         (-0.01, 7, -0.07)])
 def test_turn_one_joint_in_coarse_and_fine_steps(robot, step, steps, expected_deg):

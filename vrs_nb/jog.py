@@ -96,12 +96,7 @@ class Jogger:
 
     def info_line(self) -> str:
         """The thesis's information line: tool pose, joint angles, gripper (mm, deg)."""
-        p = self.pose
-        names = getattr(self.robot, "joint_names", JOINTS)
-        labels = ("waist", "shoulder", "elbow", "wrist pitch", "wrist roll") if tuple(names) == JOINTS else names
-        joints = "  ".join(f"{name} {rad_to_deg(v):.2f}" for name, v in zip(labels, self._q))
-        return (f"x {p.x:.1f}  y {p.y:.1f}  z {p.z:.1f} mm  pitch {p.pitch:.1f}  roll {p.roll:.1f} deg"
-                f" | {joints} deg | gripper {self._gripper:.1f} mm")
+        return info_line(self.robot, self._q, self._gripper)
 
     def control_point(self, vel: float = 9.0, acc: float = 1.0, stop: bool = True,
                       straight: bool = False) -> ControlPoint:
@@ -232,3 +227,20 @@ def _joint_index(joint: str | int, names=JOINTS) -> int:
     if not 0 <= int(joint) < len(names):
         raise ValueError(f"joint index {joint} outside 0..{len(names) - 1}")
     return int(joint)
+
+
+def info_line(robot, q, gripper_mm: float) -> str:
+    """The information line of the arm at joints ``q`` [rad] with the gripper open ``gripper_mm`` [mm]:
+    tool pose [mm, deg], each joint by name [deg], the opening [mm]."""
+    p = robot.kinematics.fk(q)
+    names = getattr(robot, "joint_names", JOINTS)
+    labels = ("waist", "shoulder", "elbow", "wrist pitch", "wrist roll") if tuple(names) == JOINTS else names
+    joints = "  ".join(f"{name} {_shown(rad_to_deg(float(v)), 2)}" for name, v in zip(labels, q))
+    return (f"x {_shown(p.x)}  y {_shown(p.y)}  z {_shown(p.z)} mm  pitch {_shown(p.pitch)}  roll {_shown(p.roll)} deg"
+            f" | {joints} deg | gripper {_shown(gripper_mm)} mm")
+
+
+def _shown(value: float, decimals: int = 1) -> str:
+    """``value`` to ``decimals`` places, a value that rounds to zero shown as 0 (never "-0.0")."""
+    text = f"{value:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text

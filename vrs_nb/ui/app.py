@@ -22,10 +22,10 @@ from pathlib import Path
 import ipywidgets as widgets
 import numpy as np
 
+from ..jog import info_line
 from ..robot import RVM1
 from ..session import Session
 from ..task import PutAt
-from ..units import rad_to_deg
 from ..viewer.scene import VRSScene
 from .camera_panel import CameraPanel
 from .controls import Actions, StatusLine
@@ -254,11 +254,7 @@ class VRS:
         """The information line over the view: the arm as it is, or at the movie's frame."""
         if self.movie is not None and self.session.run is not None:
             q, gripper, _objects = self.session.frame_state()
-            pose = self.session.robot.kinematics.fk(q)
-            joints = "  ".join(f"{rad_to_deg(float(v)):.1f}" for v in q)
-            self.view.info = (f"frame {self.session.frame}: x {pose.x:.1f}  y {pose.y:.1f}  z {pose.z:.1f} mm  "
-                              f"pitch {pose.pitch:.1f}  roll {pose.roll:.1f} deg | joints {joints} deg | "
-                              f"gripper {gripper:.1f} mm")
+            self.view.info = f"frame {self.session.frame}: {info_line(self.session.robot, q, gripper)}"
         else:
             self.view.info = self.session.info_line()
 
