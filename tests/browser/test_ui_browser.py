@@ -8,12 +8,11 @@ to test-artifacts/ (ui_app.png, then one per tab) for a person to look at.
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import pytest
 
-from harness import CHROMIUM, chromium_page, jupyter_lab, notebook, wait_for
+from harness import CHROMIUM, open_app, wait_for
 
 REPO = Path(__file__).resolve().parents[2]
 ARTIFACTS = REPO / "test-artifacts"
@@ -23,16 +22,9 @@ pytestmark = [pytest.mark.browser,
 
 
 def test_vrs_app_in_jupyterlab(tmp_path):
-    root = tmp_path / "lab"
-    root.mkdir()
-    shutil.copytree(REPO / "workcells" / "blocks", root / "blocks")
-    (root / "vrs.ipynb").write_text(notebook("from vrs_nb.ui import VRS\napp = VRS.open('blocks')\napp"))
     ARTIFACTS.mkdir(exist_ok=True)
-    with jupyter_lab(root) as lab, chromium_page(lab, width=1400, height=1000) as lab_page:
+    with open_app(tmp_path, "blocks", timeout=120) as lab_page:
         page = lab_page.page
-        lab_page.open("vrs.ipynb")
-        lab_page.run_cell(0, timeout=120)
-        page.wait_for_selector(".vrs-view canvas", timeout=60_000)
         rotate = page.locator('button[title="rotate +1\u00b0"]')
         rotate.wait_for(timeout=30_000)
         for _ in range(3):
