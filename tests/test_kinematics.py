@@ -126,6 +126,19 @@ def test_beyond_reach_says_by_how_much(robot):
     assert "beyond reach by 211.0 mm" in str(info.value)
 
 
+def test_the_stretched_arm_is_reached_on_the_edge_of_its_reach(robot):
+    """Home (arm straight out: 410 mm of upper arm and forearm, flush with the reach) solves back,
+    whether typed as the thesis gives it or as FK computes it (a last-bit rounding past the edge)."""
+    for pose in (Pose(0, 589, 300, 0, 0), robot.fk(robot.home)):
+        (q,) = robot.ik(pose)
+        assert q == pytest.approx(robot.home, abs=1e-9)
+        q_batch, valid = robot.kinematics.ik_batch(np.array([list(pose)]))
+        assert valid[0, 0] and q_batch[0, 0] == pytest.approx(robot.home, abs=1e-9)
+    with pytest.raises(Unreachable) as info:  # a micrometre out is out
+        robot.ik(Pose(0, 589.001, 300, 0, 0))
+    assert info.value.distance_mm == pytest.approx(0.001)
+
+
 def test_joint_limit_says_which_joint_and_by_how_much(robot):
     # straight behind the robot (-Y): facing needs waist -180 deg, 30 deg past -150;
     # reaching over the back needs the shoulder far beyond 100 deg

@@ -26,7 +26,7 @@ import numpy as np
 from .controlpoints import ControlPoint
 from .exceptions import JointLimitError, Unreachable
 from .kinematics import JOINTS
-from .pose import Pose
+from .pose import Pose, fixed_number
 from .units import deg_to_rad, rad_to_deg
 
 MAX_JOINT_CHANGE_DEG = 15.0  # [deg] per Cartesian step; more means the IK jumped to another branch
@@ -235,12 +235,8 @@ def info_line(robot, q, gripper_mm: float) -> str:
     p = robot.kinematics.fk(q)
     names = getattr(robot, "joint_names", JOINTS)
     labels = ("waist", "shoulder", "elbow", "wrist pitch", "wrist roll") if tuple(names) == JOINTS else names
-    joints = "  ".join(f"{name} {_shown(rad_to_deg(float(v)), 2)}" for name, v in zip(labels, q))
-    return (f"x {_shown(p.x)}  y {_shown(p.y)}  z {_shown(p.z)} mm  pitch {_shown(p.pitch)}  roll {_shown(p.roll)} deg"
-            f" | {joints} deg | gripper {_shown(gripper_mm)} mm")
+    joints = "  ".join(f"{name} {fixed_number(rad_to_deg(float(v)), 2)}" for name, v in zip(labels, q))
+    x, y, z, pitch, roll = (fixed_number(v) for v in p)
+    return (f"x {x}  y {y}  z {z} mm  pitch {pitch}  roll {roll} deg | {joints} deg | "
+            f"gripper {fixed_number(gripper_mm)} mm")
 
-
-def _shown(value: float, decimals: int = 1) -> str:
-    """``value`` to ``decimals`` places, a value that rounds to zero shown as 0 (never "-0.0")."""
-    text = f"{value:.{decimals}f}"
-    return text[1:] if text.startswith("-") and float(text) == 0.0 else text

@@ -21,13 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exceptions import Unreachable
-from .pose import Pose
+from .pose import Pose, fixed_number
 from .units import deg_to_rad, rad_to_deg, wrap_angle
 
 JOINTS = ("waist", "shoulder", "elbow", "pitch", "roll")
 # A value this close to a limit counts as inside it [rad; mm for the gripper]: the one slack of
 # every limit check (IK branches, RVM1.check_limits / check_gripper, the planner, the task compiler).
 LIMIT_SLACK = 1e-9
+REACH_SLACK_MM = 1e-9  # a pose on the edge of the reach as FK rounds it (the stretched arm) is reached
 _HALF_PI = math.pi / 2
 _BATCH_BLOCK = 2048  # targets per block of ik_batch (about 2 MB of work arrays)
 _CHECK_ORDER = (2, 1, 0, 3, 4)  # elbow first: the elbow-down branch fails there at once
@@ -142,8 +143,11 @@ class ClosedFormIK:
             c = (d2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
             if c > 1.0 or c < -1.0:
                 d = math.sqrt(d2)
-                best_reach = min(best_reach, d - (l2 + l3) if c > 1.0 else abs(l2 - l3) - d)
-                continue
+                short = d - (l2 + l3) if c > 1.0 else abs(l2 - l3) - d
+                if short > REACH_SLACK_MM:
+                    best_reach = min(best_reach, short)
+                    continue
+                c = 1.0 if c > 1.0 else -1.0
             e_up = -math.acos(c)
             base_angle = math.atan2(zw, rw)
             k_sin, k_cos = l3 * math.sin(e_up), l2 + l3 * math.cos(e_up)
@@ -169,15 +173,15 @@ class ClosedFormIK:
         if worst is None:
             by = f"by {reach:.1f} mm" if reach >= 0.05 else f"(by {reach:.2g} mm)"
             return Unreachable(
-                f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}) mm with pitch {pose.pitch:.1f} deg "
-                f"is beyond reach {by}",
+                f"target ({fixed_number(pose.x)}, {fixed_number(pose.y)}, {fixed_number(pose.z)}) mm with pitch "
+                f"{fixed_number(pose.pitch)} deg is beyond reach {by}",
                 pose=pose, reason="reach", distance_mm=reach)
         excess, j, value = worst
         g = self.geometry
         below = value < g.lower[j]
         limit = g.lower[j] if below else g.upper[j]
         return Unreachable(
-            f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}, {pose.pitch:.1f}, {pose.roll:.1f}) needs "
+            f"target ({', '.join(fixed_number(v) for v in pose)}) needs "
             f"{JOINTS[j]} = {rad_to_deg(value):.1f} deg, {rad_to_deg(excess):.1f} deg beyond its "
             f"{'lower' if below else 'upper'} limit {rad_to_deg(limit):.1f} deg",
             pose=pose, reason="limit", joint=JOINTS[j], limit_deg=rad_to_deg(limit),
@@ -219,7 +223,10 @@ class ClosedFormIK:
         closes = np.empty((n, 4), dtype=bool)
         for side, sign in enumerate((1.0, -1.0)):
             rw = sign * (rho - l4_cos)
-            c = (rw * rw + zw * zw - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+            d2 = rw * rw + zw * zw
+            c = (d2 - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)
+            d = np.sqrt(d2)
+            short = np.maximum(d - (l2 + l3), abs(l2 - l3) - d)  # how far the triangle fails to close [mm]
             e_up = -np.arccos(np.clip(c, -1.0, 1.0))
             base_angle = np.arctan2(zw, rw)
             bend = np.arctan2(l3 * np.sin(e_up), l2 + l3 * np.cos(e_up))
@@ -233,7 +240,7 @@ class ClosedFormIK:
                 raw[:, b, 2] = e
                 raw[:, b, 3] = a3 - s - e + _HALF_PI
                 raw[:, b, 4] = roll - side * math.pi
-                closes[:, b] = np.abs(c) <= 1.0
+                closes[:, b] = (np.abs(c) <= 1.0) | (short <= REACH_SLACK_MM)
         q = raw - _TAU * np.round(raw * (1.0 / _TAU))
         if self._wide_range:  # a wrapped value may fit one turn up or down
             for shift in (_TAU, -_TAU):

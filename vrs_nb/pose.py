@@ -53,6 +53,12 @@ def format_number(value: float, decimals: int = 3) -> str:
     return "0" if text in ("-0", "") else text
 
 
+def fixed_number(value: float, decimals: int = 1) -> str:
+    """A number to exactly ``decimals`` places, as in a column a person reads; no -0."""
+    text = f"{value:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
 def _radial_unit(x: float, y: float, heading: float) -> tuple[float, float]:
     rho = math.hypot(x, y)
     if rho > 1e-9:

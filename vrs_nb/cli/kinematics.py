@@ -40,9 +40,10 @@ def _fk(args: argparse.Namespace) -> int:
 
 def _ik(args: argparse.Namespace) -> int:
     from .. import RVM1, Pose
+    from ..pose import fixed_number
     from ..units import rad_to_deg
 
     robot = RVM1()
     for q in robot.ik(Pose(args.x, args.y, args.z, args.pitch, args.roll)):
-        print(" ".join(f"{v:.9f}" if args.rad else f"{rad_to_deg(float(v)):.6f}" for v in q))
+        print(" ".join(fixed_number(v, 9) if args.rad else fixed_number(rad_to_deg(float(v)), 6) for v in q))
     return 0
