@@ -56,3 +56,28 @@ def test_console_script_is_installed():
     out = subprocess.run(["vrs", "fk", "0", "0", "0", "0", "0"], capture_output=True, text=True, timeout=60)  # origin
     assert out.returncode == 0
     assert out.stdout.split() == ["0", "410", "121", "-90", "0"]
+
+
+@pytest.mark.parametrize("name", ["so101", "panda"])
+def test_other_arms_take_their_own_joints(name):
+    """fk takes one angle per joint of --robot, ik prints as many; ik's first solution is the pose again."""
+    from vrs_nb.robots import load_robot
+
+    robot = load_robot(name)
+    q_deg = np.degrees(robot.home) + 5.0  # a posture off the home, inside the limits
+    out = vrs("fk", "--robot", name, *[f"{v:.6f}" for v in q_deg])
+    assert out.returncode == 0, out.stderr
+    pose = [float(v) for v in out.stdout.split()]
+    assert pose == pytest.approx(list(robot.fk(np.radians(q_deg))), abs=1e-3)  # the library's, to the printed places
+    solutions = vrs("ik", "--robot", name, *out.stdout.split())
+    assert solutions.returncode == 0, solutions.stderr
+    first = [float(v) for v in solutions.stdout.splitlines()[0].split()]
+    assert len(first) == len(robot.joint_names)
+    assert list(robot.fk(np.radians(first))) == pytest.approx(pose, abs=2e-3)
+
+
+def test_a_wrong_joint_count_or_robot_is_exit_2_naming_the_joints():
+    out = vrs("fk", "--robot", "panda", "0", "0", "0", "0", "0")
+    assert out.returncode == 2 and "panda takes 7 joints (panda_joint1" in out.stderr and "got 5" in out.stderr
+    out = vrs("ik", "--robot", "kuka", "0", "400", "300", "0", "0")
+    assert out.returncode == 2 and "unknown robot 'kuka'" in out.stderr

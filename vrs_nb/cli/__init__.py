@@ -54,6 +54,19 @@ def number(text: str) -> float:
     return value
 
 
+def robot_argument(parser: argparse.ArgumentParser, default: str = "the folder's robot.txt, else rvm1") -> None:
+    """The ``--robot NAME`` option: one of the registered arms (``vrs_nb.robots.ROBOTS``)."""
+    from ..robots import ROBOTS
+
+    def known(text: str) -> str:
+        if text.lower().replace("-", "") not in ROBOTS:
+            raise argparse.ArgumentTypeError(f"unknown robot {quoted(text)} (known: {', '.join(ROBOTS)})")
+        return text
+
+    parser.add_argument("--robot", metavar="NAME", type=known,
+                        help=f"the arm ({', '.join(ROBOTS)}; default: {default})")
+
+
 def bounded(lower: float, upper: float, unit: str = "", *, integer: bool = False, above: bool = False):
     """argparse type for a finite number in [lower, upper] (``above``: lower itself excluded)."""
     def parse(text: str) -> float:

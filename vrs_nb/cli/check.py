@@ -11,8 +11,7 @@ from __future__ import annotations
 
 import argparse
 
-from . import UsageError, bounded
-from ..robots import ROBOTS
+from . import UsageError, bounded, robot_argument
 
 
 def register(sub) -> None:
@@ -22,8 +21,7 @@ def register(sub) -> None:
     check.add_argument("--max-step", type=bounded(0.001, 1000, "mm"), default=2.0, metavar="MM",
                        help="largest motion of any point between two checks, 0.001..1000 mm (default 2); "
                        "a sweep needing more than vrs_nb.collision.SWEEP_MEMORY_BYTES is refused")
-    check.add_argument("--robot", metavar="NAME", help=f"the arm ({', '.join(ROBOTS)}; default: the folder's "
-                       "robot.txt, else rvm1)")
+    robot_argument(check)
     check.set_defaults(func=_check)
 
 

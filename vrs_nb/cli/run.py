@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from . import robot_argument
 from ..exceptions import FileFormatError, WorkcellError
-from ..robots import ROBOTS
 
 
 def register(sub) -> None:
@@ -17,8 +17,7 @@ def register(sub) -> None:
     run.add_argument("--out", type=Path, default=Path("."),
                      help="folder for points.pts, final.obj and trajectory.csv, written as a set: all three "
                      "or none (default: the current one)")
-    run.add_argument("--robot", metavar="NAME", help=f"the arm ({', '.join(ROBOTS)}; default: the folder's "
-                     "robot.txt, else rvm1)")
+    robot_argument(run)
     run.set_defaults(func=_run)
 
 
