@@ -47,6 +47,35 @@ def nearest_first(solutions: list[np.ndarray], near) -> list[np.ndarray]:
     return sorted(solutions, key=lambda q: float(np.sum((q - ref) ** 2)))
 
 
+def unreachable(pose: Pose, reach: float, worst, joints, lower, upper) -> Unreachable:
+    """The error for a pose no IK branch reaches (the RV-M1's and the SO-ARMs' solvers).
+
+    Args:
+        reach: how far [mm] the nearest branch falls short of closing its arm triangle
+            (inf: no arm plane holds the target); used when no branch got as far as the limits.
+        worst: ``(excess, joint index, value)`` [rad] of the branch nearest its limits, or None;
+        joints: the joint names; lower, upper: their limits [rad].
+    """
+    if worst is None:
+        if not math.isfinite(reach):
+            by, distance = "(no arm plane holds it)", None
+        else:
+            by, distance = (f"by {reach:.1f} mm" if reach >= 0.05 else f"(by {reach:.2g} mm)"), reach
+        return Unreachable(
+            f"target ({fixed_number(pose.x)}, {fixed_number(pose.y)}, {fixed_number(pose.z)}) mm with pitch "
+            f"{fixed_number(pose.pitch)} deg is beyond reach {by}",
+            pose=pose, reason="reach", distance_mm=distance)
+    excess, j, value = worst
+    below = value < lower[j]
+    limit = lower[j] if below else upper[j]
+    return Unreachable(
+        f"target ({', '.join(fixed_number(v) for v in pose)}) needs "
+        f"{joints[j]} = {rad_to_deg(value):.1f} deg, {rad_to_deg(excess):.1f} deg beyond its "
+        f"{'lower' if below else 'upper'} limit {rad_to_deg(limit):.1f} deg",
+        pose=pose, reason="limit", joint=joints[j], limit_deg=rad_to_deg(limit),
+        excess_deg=rad_to_deg(excess))
+
+
 @dataclass(frozen=True)
 class ArmGeometry:
     """RV-M1 link lengths [mm] and joint ranges [rad] (waist .. roll)."""
@@ -170,22 +199,8 @@ class ClosedFormIK:
         return nearest_first([np.array(q) for q in solutions], near)
 
     def _unreachable(self, pose: Pose, reach: float, worst) -> Unreachable:
-        if worst is None:
-            by = f"by {reach:.1f} mm" if reach >= 0.05 else f"(by {reach:.2g} mm)"
-            return Unreachable(
-                f"target ({fixed_number(pose.x)}, {fixed_number(pose.y)}, {fixed_number(pose.z)}) mm with pitch "
-                f"{fixed_number(pose.pitch)} deg is beyond reach {by}",
-                pose=pose, reason="reach", distance_mm=reach)
-        excess, j, value = worst
         g = self.geometry
-        below = value < g.lower[j]
-        limit = g.lower[j] if below else g.upper[j]
-        return Unreachable(
-            f"target ({', '.join(fixed_number(v) for v in pose)}) needs "
-            f"{JOINTS[j]} = {rad_to_deg(value):.1f} deg, {rad_to_deg(excess):.1f} deg beyond its "
-            f"{'lower' if below else 'upper'} limit {rad_to_deg(limit):.1f} deg",
-            pose=pose, reason="limit", joint=JOINTS[j], limit_deg=rad_to_deg(limit),
-            excess_deg=rad_to_deg(excess))
+        return unreachable(pose, reach, worst, JOINTS, g.lower, g.upper)
 
     def ik_batch(self, poses: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Solve N targets at once.

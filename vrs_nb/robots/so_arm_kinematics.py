@@ -53,7 +53,7 @@ import pinocchio as pin
 
 from ..exceptions import Unreachable
 from ..joint_vector import JointVector
-from ..kinematics import LIMIT_SLACK, nearest_first
+from ..kinematics import LIMIT_SLACK, nearest_first, unreachable
 from ..pose import Pose, pose_from_transform
 from ..units import deg_to_rad, m_to_mm, mm_to_m, rad_to_deg, wrap_angle
 
@@ -259,20 +259,7 @@ class SOArmKinematics:
         return nearest_first(solutions, near)
 
     def _unreachable(self, pose: Pose, reach: float, worst) -> Unreachable:
-        if worst is None:
-            by = f"by {reach:.1f} mm" if math.isfinite(reach) else "(no arm plane holds it)"
-            return Unreachable(f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}) mm with pitch "
-                               f"{pose.pitch:.1f} deg is beyond reach {by}", pose=pose, reason="reach",
-                               distance_mm=reach if math.isfinite(reach) else None)
-        excess, j, value = worst
-        below = value < self._lower[j]
-        limit = self._lower[j] if below else self._upper[j]
-        return Unreachable(
-            f"target ({pose.x:.1f}, {pose.y:.1f}, {pose.z:.1f}, {pose.pitch:.1f}, {pose.roll:.1f}) needs "
-            f"{self.joints[j]} = {rad_to_deg(value):.1f} deg, {rad_to_deg(excess):.1f} deg beyond its "
-            f"{'lower' if below else 'upper'} limit {rad_to_deg(limit):.1f} deg",
-            pose=pose, reason="limit", joint=self.joints[j], limit_deg=rad_to_deg(limit),
-            excess_deg=rad_to_deg(excess))
+        return unreachable(pose, reach, worst, self.joints, self._lower, self._upper)
 
 
 def _into_limits(raw, lower, upper):
