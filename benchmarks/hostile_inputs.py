@@ -16,7 +16,7 @@ from pathlib import Path
 
 from vrs_nb.exceptions import FileFormatError
 from vrs_nb.formats.points import read_points
-from vrs_nb.robot import RVM1
+from vrs_nb.robots.rvm1 import RVM1
 from vrs_nb.rvm1.program import parse_program
 
 HEADER = "POINT\tVEL\tACC\tWAIST\tSHOULDER\tELBOW\tPITCH\tROLL\tGRIPPER"

@@ -17,7 +17,7 @@ from vrs_nb.formats.points import read_points, write_points
 from vrs_nb.numeric_ik import solve_dls
 from vrs_nb.pose import Pose
 from vrs_nb.resources import workcell_dir
-from vrs_nb.robot import RVM1
+from vrs_nb.robots.rvm1 import RVM1
 from vrs_nb.robots import load_robot
 from vrs_nb.robots.panda import OPEN_MM, REST
 from vrs_nb.session import Session

@@ -17,7 +17,7 @@ _HOMES = {
     "ControlPoint": "controlpoints",
     "CollisionError": "exceptions", "FileFormatError": "exceptions", "JointLimitError": "exceptions",
     "TaskError": "exceptions", "Unreachable": "exceptions", "VRSError": "exceptions",
-    "Jogger": "jog", "Trajectory": "planner", "plan": "planner", "Pose": "pose", "RVM1": "robot",
+    "Jogger": "jog", "Trajectory": "planner", "plan": "planner", "Pose": "pose", "RVM1": "robots.rvm1",
     "Session": "session", "TaskList": "task", "TaskRun": "task_run", "run_tasks": "task_run",
     "Workcell": "workcell", "WorkcellObject": "workcell", "VRS": "ui",
 }
@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from .jog import Jogger
     from .planner import Trajectory, plan
     from .pose import Pose
-    from .robot import RVM1
+    from .robots.rvm1 import RVM1
     from .session import Session
     from .task import TaskList
     from .task_run import TaskRun, run_tasks
@@ -44,7 +44,7 @@ __version__ = "0.1.0"
 def __getattr__(name: str):
     home = _HOMES.get(name)
     if home is None:
-        try:  # a submodule: ``import vrs_nb; vrs_nb.robot``
+        try:  # a submodule: ``import vrs_nb; vrs_nb.session``
             return importlib.import_module(f".{name}", __name__)
         except ModuleNotFoundError as error:
             if error.name != f"{__name__}.{name}":

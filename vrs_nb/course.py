@@ -239,7 +239,7 @@ def _add(name: str, notebook: str, cases=None, compare=None):
 
 @lru_cache(maxsize=1)
 def _robot():
-    from .robot import RVM1
+    from .robots.rvm1 import RVM1
     return RVM1()
 
 

@@ -48,7 +48,7 @@ from .history import Edit, History
 from .jog import JogResult, Jogger
 from .pose import Pose
 from .resources import check_not_template, find_workcell, template_of
-from .robot import RVM1
+from .robots.rvm1 import RVM1
 from .robots import resolve_robot
 from .task import TaskList, TaughtPoint
 from .task_compiler import TaskCompiler

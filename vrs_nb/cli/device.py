@@ -108,7 +108,7 @@ def _frame(args: argparse.Namespace):
 def _bas(args: argparse.Namespace) -> int:
     from ..formats.bas import BasPort, bas_text, write_bas
     from ..formats.points import read_points
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
     from ..rvm1.program import program_from_points
 
     from . import UsageError
@@ -130,7 +130,7 @@ def _bas(args: argparse.Namespace) -> int:
 
 def _program(args: argparse.Namespace) -> int:
     from ..formats.points import read_points
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
     from ..rvm1.program import numbered, program_from_points, program_text, write_program
 
     robot = RVM1()
@@ -156,7 +156,7 @@ def _read_commands(path: str):
 
 def _replay(args: argparse.Namespace) -> int:
     from ..exceptions import ControllerError
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
     from ..rvm1.controller import VirtualController, format_pose
 
     from ..rvm1.commands import command
@@ -187,7 +187,7 @@ def _replay(args: argparse.Namespace) -> int:
 def _emulate(args: argparse.Namespace) -> int:
     import threading
 
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
     from ..rvm1.controller import VirtualController
     from ..rvm1.pty import PtyServer
 
@@ -219,7 +219,7 @@ def _device_robot(name: str) -> None:
 
 def _send(args: argparse.Namespace) -> int:
     from ..exceptions import FileFormatError, ProgramRejected, WorkcellError
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
     from ..rvm1.commands import command
     from ..rvm1.controller import format_pose
     from ..rvm1.link import Link, SerialSettings

@@ -22,7 +22,7 @@ def _plan(args: argparse.Namespace) -> int:
     from ..formats.points import read_points
     from ..formats.trajectory_csv import write_trajectory_csv
     from ..planner import plan
-    from ..robot import RVM1
+    from ..robots.rvm1 import RVM1
 
     robot = RVM1()
     points = read_points(args.points, robot)

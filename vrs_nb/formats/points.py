@@ -76,7 +76,7 @@ def read_points(path, robot=None) -> list[ControlPoint]:
         OSError: the file cannot be read.
     """
     if robot is None:
-        from ..robot import RVM1
+        from ..robots.rvm1 import RVM1
 
         robot = RVM1()
     path = Path(path)

@@ -21,7 +21,7 @@ ROBOT_FILE = "robot.txt"
 
 # name -> (module, class)
 ROBOTS = {
-    "rvm1": ("vrs_nb.robot", "RVM1"),
+    "rvm1": ("vrs_nb.robots.rvm1", "RVM1"),
     "so101": ("vrs_nb.robots.so101", "SO101"),
     "so100": ("vrs_nb.robots.so100", "SO100"),
     "panda": ("vrs_nb.robots.panda", "Panda"),

@@ -3,7 +3,7 @@
 A robot is a Pinocchio model of an arm plus a gripper, with the VRS's units
 at its interface (joints [rad], gripper opening [mm], poses [mm, deg]).
 ``URDFRobot`` implements everything that follows from the model; an arm
-module (``vrs_nb.robots.so101``, the RV-M1 in ``vrs_nb.robot``) adds its
+module (``vrs_nb.robots.so101``, the RV-M1 in ``vrs_nb.robots.rvm1``) adds its
 kinematics (closed form or numeric) and says which links are its fingers.
 
 What every robot provides:

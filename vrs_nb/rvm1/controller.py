@@ -198,7 +198,7 @@ class VirtualController:
                  tool_length: float | None = None, start=None, sample_rate: float = SAMPLE_RATE,
                  step_budget: int = STEP_BUDGET, eprom: Eprom | None = None):
         if robot is None:
-            from ..robot import RVM1
+            from ..robots.rvm1 import RVM1
             robot = RVM1()
         self.robot = robot
         self.frame = frame

@@ -89,7 +89,7 @@ def rehearse(program: list[Command], robot=None, *, workcell=None, frame: Contro
         start: arm joints [rad] the dry run starts from (None: the VRS origin, as after ``NT``).
     """
     if robot is None:
-        from ..robot import RVM1
+        from ..robots.rvm1 import RVM1
         robot = RVM1()
     program = list(program)
     problems = _static_problems(program, robot, frame)

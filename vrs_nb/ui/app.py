@@ -23,7 +23,7 @@ import ipywidgets as widgets
 import numpy as np
 
 from ..jog import info_line
-from ..robot import RVM1
+from ..robots.rvm1 import RVM1
 from ..session import Session
 from ..task import PutAt
 from ..viewer.scene import VRSScene

@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
-from ..robot import RVM1
+from ..robots.rvm1 import RVM1
 from ..units import m_to_mm, mm_to_m
 from .cameras import Cameras
 from .shapes import DirectionalLight, Label, ZCylinder, box_outline, color_int, polyline
