@@ -173,13 +173,16 @@ def test_fault_matrix(robot, appendix_rehearsal, fault, error, kind, words):
     assert controller.received.count("MO 5, O") == 1
 
 
-def test_no_reply_to_a_query(robot):
-    class Mute(VirtualController):
-        def receive(self, text):
-            self.received.append(text)
-            return None
+class _Mute(VirtualController):
+    """A controller that takes every command and answers none."""
 
-    with PtyServer(Mute(robot)) as server, Link(server.device, SHORT) as link:
+    def receive(self, text):
+        self.received.append(text)
+        return None
+
+
+def test_no_reply_to_a_query(robot):
+    with PtyServer(_Mute(robot)) as server, Link(server.device, SHORT) as link:
         with pytest.raises(LinkError, match="WH: timeout: no reply within 0.20 s"):
             link.where()
 
@@ -301,12 +304,7 @@ def test_settle_reads_the_reply_of_a_query_interrupted_just_after_it_went_out(ro
 
 
 def test_settle_of_a_mute_controller_says_so(robot):
-    class Mute(VirtualController):
-        def receive(self, text):
-            self.received.append(text)
-            return None
-
-    with PtyServer(Mute(robot)) as server, Link(server.device, SHORT) as link:
+    with PtyServer(_Mute(robot)) as server, Link(server.device, SHORT) as link:
         link.transact(parse_command("NT"))
         standing = link.settle()
     assert not standing.finished and standing.code is None and "no reply within" in standing.detail
