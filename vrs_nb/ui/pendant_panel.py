@@ -131,7 +131,7 @@ class PendantPanel:
     def _follow(self) -> None:
         c = self.controller
         if tuple(c.q) != tuple(self.session.q) or c.gripper != self.session.gripper:
-            self.session.follow(tuple(float(v) for v in c.q), float(c.gripper))  # plain values: a script line
+            self.session.follow(c.q, c.gripper)
         if self.pendant.message:
             self.session.message = self.pendant.message
         self.refresh()
