@@ -307,9 +307,16 @@ class Link:
         began = rehearsal.steps[index].start if index < len(rehearsal.steps) else 0.0
         total = rehearsal.duration(index)
         start_pose = self.where(cmd)  # where the arm stands as the program starts
-        self.transact(cmd, total * MOTION_TIME_MARGIN)
+        # the program's replies are counted before RN goes, as _write counts a query's: a Ctrl-C just
+        # after its bytes must not lose track of them (settle drains them before it asks ER)
+        queries = sum(t.reply is not None for t in trace)
+        self._outstanding += queries
+        try:
+            self.transact(cmd, total * MOTION_TIME_MARGIN)
+        except LinkError:
+            self._outstanding -= queries  # RN did not go out
+            raise
         sent_at = time.monotonic()
-        self._outstanding += sum(t.reply is not None for t in trace)  # in flight (Ctrl-C: settle drains them)
         answered = -1  # index in ``trace`` of the last query that answered
         for k, traced in enumerate(trace):
             if traced.reply is None:
