@@ -22,7 +22,7 @@ from vrs_nb.rvm1.rehearsal import rehearse
 
 NEAR = "+300.0,+100.0,+150.0,-90.0,+0.0"  # position 1, as PD 1 defines it
 FAR = "+0.0,+540.0,+250.0,+0.0,+0.0"  # position 2: in reach with the URDF's tool (107 mm), not with a 50 mm one
-STORED = f"""\
+STORED = """\
 10 SP 9
 20 PD 1, 300, 100, 150, -90, 0
 30 PD 2, 0, 540, 250, 0, 0

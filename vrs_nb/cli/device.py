@@ -221,7 +221,6 @@ def _send(args: argparse.Namespace) -> int:
     from ..exceptions import FileFormatError, ProgramRejected, WorkcellError
     from ..robots.rvm1 import RVM1
     from ..rvm1.commands import command
-    from ..rvm1.controller import format_pose
     from ..rvm1.link import Link, SerialSettings
     from ..rvm1.rehearsal import rehearse, run_stored
     from ..workcell import Workcell
